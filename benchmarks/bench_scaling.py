@@ -9,7 +9,7 @@ at each size. The augmented Lagrangian factorises a coupled velocity matrix ever
 
 * predictor/assembly: projection — explicit convection, viscosity and the Poisson
   right-hand side; AL — assembly of the momentum matrix;
-* setup/factor: projection — multigrid coefficient restriction and coarsest LU; AL —
+* setup/factor: projection — multigrid coupling restriction and coarsest factor; AL —
   the SuperLU factorisation;
 * iterations: projection — multigrid-preconditioned CG and the correction; AL — the
   Uzawa iterations;

@@ -183,7 +183,7 @@ def with_section(text):
         (MINIMAL.replace("[1.0, 0.5]", '"big"'), 'domain.size = "big": must be a list'),
         (MINIMAL.replace("end = 0.1", 'end = "0.1"'), 'time.end = "0.1": must be a number'),
         (MINIMAL.replace("end = 0.1", "end = inf"), "time.end = inf: must be a finite number"),
-        (MINIMAL.replace("end = 0.1", "end = 0.1\ncfl = 0.6"), "time.cfl = 0.6: must be ≤ 0.5"),
+        (MINIMAL.replace("end = 0.1", "end = 0.1\ncfl = 1.5"), "time.cfl = 1.5: must be ≤ 1"),
         (MINIMAL.replace("end = 0.1", "end = 0.1\ndt_initial = 0.1"), "time.dt_initial = 0.1: must be ≤ dt_max"),
         (MINIMAL.replace('"minimal"', '"../up"'), 'name = "../up": must start with a letter or digit'),
         (MINIMAL.replace('name = "minimal"', ""), "name: required key missing"),
@@ -229,7 +229,7 @@ def test_several_problems_share_one_line():
     text = MINIMAL.replace("[20, 10]", "[2, 8]").replace("end = 0.1", "end = -1\ncfl = 9")
     message = error_of(text)
     assert message.startswith("case error: domain.cells = [2, 8]: each must be ≥ 4; ")
-    assert "time.end = -1: must be > 0" in message and "time.cfl = 9: must be ≤ 0.5" in message
+    assert "time.end = -1: must be > 0" in message and "time.cfl = 9: must be ≤ 1" in message
 
 
 def test_toml_syntax_error_gives_the_line():

@@ -3,10 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.sparse import csr_matrix
-from scipy.sparse.linalg import spsolve
 
-from blockwave.flow.multigrid import PoissonMultigrid, _csr, level_shapes
+from blockwave.flow.multigrid import PoissonMultigrid, level_shapes
 from blockwave.grid import FREE_SLIP, NO_SLIP, OPEN, Grid
 from blockwave.materials import x_face_mean, y_face_mean
 
@@ -25,17 +23,24 @@ def two_phase_density(grid: Grid, ratio: float = 1000.0) -> np.ndarray:
     return np.where((Y < 0.3 * grid.ly) | drop, ratio, 1.0)
 
 
-def test_levels_coarsen_while_even():
-    assert level_shapes(48, 48) == [(48, 48), (24, 24), (12, 12), (6, 6), (3, 3)]
-    assert level_shapes(160, 80)[-1] == (10, 5)
-    assert level_shapes(512, 256)[-1] == (4, 2)
-    assert level_shapes(440, 82) == [(440, 82), (220, 41)]
+def test_levels_halve_the_short_cells_down_to_two_cells():
+    """Square cells halve both sides, odd sides ending in one-cell aggregates; cells more
+    than sqrt(2) longer one way are coarsened along the other only, until the cells are
+    near square; every grid ends with at most 2 x 2 cells."""
+    assert level_shapes(48, 48, 1.0, 1.0) == [(48, 48), (24, 24), (12, 12), (6, 6), (3, 3), (2, 2)]
+    assert level_shapes(175, 175, 1.0, 1.0)[:3] == [(175, 175), (88, 88), (44, 44)]
+    assert level_shapes(48, 48, 2.0, 1.0)[:3] == [(48, 48), (48, 24), (24, 12)]
+    assert level_shapes(512, 8, 1.0, 1.0)[1:4] == [(256, 4), (128, 2), (64, 2)]
+    assert level_shapes(33, 97, 1.0, 3.0)[1:4] == [(17, 97), (9, 97), (5, 49)]
+    for nx, ny, hx, hy in ((175, 175, 1.0, 1.0), (440, 82, 1.0, 1.0), (512, 8, 1.0, 1.0), (33, 97, 1.0, 3.0)):
+        assert max(level_shapes(nx, ny, hx, hy)[-1]) <= 2
 
 
 @pytest.mark.parametrize("kinds", [WALLS_OPEN_TOP, CLOSED])
 def test_matches_a_direct_solve_of_the_same_matrix(kinds):
-    """24 x 18 grid (levels 24x18, 12x9), 1000:1 density: the multigrid solution equals
-    SuperLU's of the assembled 5-point matrix to 1e-10 of its size. The tolerance: the
+    """24 x 18 grid (levels 24x18, 12x9, 6x5 with one-cell aggregates, 3x3, 2x2), 1000:1
+    density: the multigrid solution equals a dense LU solve of the 5-point matrix (built
+    column by column from the operator) to 1e-10 of its size. The tolerance: the
     solve stops at 1e-13 relative residual and the matrix's condition number at this
     size and contrast is ~1e3 * 1e3 (h^-2 and the density ratio), so the error is below
     1e-13 * 1e6 = 1e-7 in the worst case and in practice near 1e-12. For the closed box
@@ -48,12 +53,12 @@ def test_matches_a_direct_solve_of_the_same_matrix(kinds):
     if multigrid.singular:
         b -= b.mean()
     result = multigrid.solve(beta_u, beta_v, b, rtol=1e-13)
-    cx, cy = multigrid.fine_coefficients(beta_u, beta_v)
-    indptr, indices, data = _csr(cx, cy, 1 / grid.dx**2, 1 / grid.dy**2, multigrid.singular)
+    unit = np.eye(b.size).reshape(b.size, *b.shape)
+    matrix = np.array([multigrid.operator(beta_u, beta_v, e).ravel() for e in unit]).T
     rhs = b.ravel().copy()
     if multigrid.singular:
-        rhs[0] = 0.0
-    direct = spsolve(csr_matrix((data, indices, indptr), shape=(b.size, b.size)), rhs).reshape(b.shape)
+        matrix[0, :], matrix[:, 0], matrix[0, 0], rhs[0] = 0.0, 0.0, 1.0, 0.0
+    direct = np.linalg.solve(matrix, rhs).reshape(b.shape)
     phi = result.phi
     if multigrid.singular:
         direct, phi = direct - direct.mean(), phi - phi.mean()
@@ -111,15 +116,19 @@ def test_iterations_are_bounded_for_a_1000_to_1_density_field(kinds):
     assert counts[-1] - counts[0] <= 3, counts
 
 
-def test_non_power_of_two_grids_converge():
-    """48 x 48 (coarsest 3 x 3) and 160 x 80 (coarsest 10 x 5) with the same field: the
-    same bound of 15 iterations."""
-    for nx, ny in ((48, 48), (160, 80)):
-        grid = Grid(nx, ny, 2.0, 1.0)
-        beta_u, beta_v = face_betas(two_phase_density(grid))
-        b = np.random.default_rng(0).standard_normal((nx, ny))
-        result = PoissonMultigrid(grid, WALLS_OPEN_TOP).solve(beta_u, beta_v, b, rtol=1e-10)
-        assert result.converged and result.iterations <= 15, (nx, ny, result.iterations)
+@pytest.mark.parametrize("nx, ny, lx", [(48, 48, 2.0), (160, 80, 2.0), (175, 175, 1.0), (101, 37, 2.0),
+                                        (440, 82, 2.2 / 0.41), (440, 82, 2.0), (512, 8, 1.0)])
+def test_odd_and_anisotropic_grids_converge(nx, ny, lx):
+    """The same field on grids with odd sides (one-cell aggregates), cells up to 2.7:1
+    (semi-coarsening) and a 64:1 strip: at most 18 iterations. Measured 11-17 with an open
+    top (the most, 16-17, on grids whose sides turn odd on several levels: the one-cell
+    aggregates make the coarse correction less accurate); a 2:1 grid coarsened in both
+    directions took 37 at 440 x 82, so the bound also checks the semi-coarsening."""
+    grid = Grid(nx, ny, lx, 1.0)
+    beta_u, beta_v = face_betas(two_phase_density(grid))
+    b = np.random.default_rng(0).standard_normal((nx, ny))
+    result = PoissonMultigrid(grid, WALLS_OPEN_TOP).solve(beta_u, beta_v, b, rtol=1e-10)
+    assert result.converged and result.iterations <= 18, result.iterations
 
 
 def test_all_neumann_solution_has_zero_mean_residual():

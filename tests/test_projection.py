@@ -52,7 +52,10 @@ def test_explicit_terms_are_the_implicit_operator_applied_to_u_n(limiter):
     bit for bit) rho (u* - u^n)/dt = -(A - rho/dt) u^n + const + DC(u^n): the explicit
     convection, viscous stress and boundary ghosts are the same discrete operator as the
     implicit matrix of the augmented Lagrangian (r = 0), with the TVD correction added;
-    equal to round-off (1e-9 of the terms, which reach ~1e4 with rho = 1000 on a 10 x 8 grid)."""
+    equal to round-off (1e-9 of the terms, which reach ~1e4 with rho = 1000 on a 10 x 8 grid).
+    The predictor's correction carries Sweby's factor 1 - nu_f (nu_f = |w_f| dt / L, exactly
+    linear in dt), so with the limiter the terms are compared at dt -> 0 by Richardson's
+    extrapolation 2 T(dt/2) - T(dt), exact for a linear dependence on dt."""
     grid = Grid(10, 8, 1.0, 0.8)
     boundary = mixed_boundary(grid)
     s = random_state(grid)
@@ -61,20 +64,25 @@ def test_explicit_terms_are_the_implicit_operator_applied_to_u_n(limiter):
     s["u_n"][0, :] = boundary.normal[LEFT]
     zero_u, zero_v = np.zeros_like(s["u_n"]), np.zeros_like(s["v_n"])
     p = np.zeros((grid.nx, grid.ny))
-    u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, s["u_n"], s["v_n"], p, s["rho_u"], s["rho_v"],
-                                                       s["mu_c"], s["mu_corner"], zero_u, zero_v, dt, limiter)
-    np.testing.assert_array_equal(rho_u_star, s["rho_u"])
-    np.testing.assert_array_equal(rho_v_star, s["rho_v"])
-    matrix, const = MomentumOperator(grid, boundary).assemble(boundary, s["u_n"], s["v_n"], s["rho_u"], s["rho_v"],
-                                                              s["mu_c"], s["mu_corner"], np.zeros_like(p), dt)
     x_n = grid.pack(s["u_n"], s["v_n"])
     rho = grid.pack(s["rho_u"], s["rho_v"])
+
+    def measured(step: float) -> np.ndarray:
+        u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, s["u_n"], s["v_n"], p, s["rho_u"],
+                                                           s["rho_v"], s["mu_c"], s["mu_corner"], zero_u, zero_v,
+                                                           step, limiter)
+        np.testing.assert_array_equal(rho_u_star, s["rho_u"])
+        np.testing.assert_array_equal(rho_v_star, s["rho_v"])
+        np.testing.assert_array_equal(u_star[0], boundary.normal[LEFT])
+        return rho * (grid.pack(u_star, v_star) - x_n) / step
+
+    matrix, const = MomentumOperator(grid, boundary).assemble(boundary, s["u_n"], s["v_n"], s["rho_u"], s["rho_v"],
+                                                              s["mu_c"], s["mu_corner"], np.zeros_like(p), dt)
     explicit = -(matrix @ x_n - const - rho * x_n / dt)
     explicit += convection_correction(grid, boundary, x_n, x_n, s["rho_u"], s["rho_v"], limiter)
     free = ~MomentumOperator(grid, boundary).dirichlet
-    measured = rho * (grid.pack(u_star, v_star) - x_n) / dt
-    np.testing.assert_allclose(measured[free], explicit[free], rtol=0, atol=1e-9 * np.max(np.abs(explicit)))
-    np.testing.assert_array_equal(u_star[0], boundary.normal[LEFT])
+    terms = measured(dt) if limiter == "upwind" else 2.0 * measured(0.5 * dt) - measured(dt)
+    np.testing.assert_allclose(terms[free], explicit[free], rtol=0, atol=1e-9 * np.max(np.abs(explicit)))
 
 
 @pytest.mark.parametrize("limiter", ["upwind", "van-leer"])
@@ -174,7 +182,7 @@ def taylor_green_decay(dt_factor: float, steps: int) -> float:
     v = -1e-6 * np.cos(np.pi * xv) * np.sin(np.pi * yv)
     rho_u, rho_v = np.ones_like(u), np.ones_like(v)
     mu_c, mu_corner = np.ones((n, n)), np.ones((n + 1, n + 1))
-    dt = dt_factor * explicit_time_step(grid, u, v, rho_u, rho_v, mu_c, mu_corner, cfl=0.5)
+    dt = dt_factor * explicit_time_step(grid, boundary, u, v, rho_u, rho_v, mu_c, mu_corner, cfl=0.5)
     p = np.zeros((n, n))
     energy = lambda a, b: float(np.sum(a**2) + np.sum(b**2))  # noqa: E731
     start = energy(u, v)
@@ -308,3 +316,28 @@ def test_dam_break_with_obstacle_keeps_its_energy_and_its_water(tmp_path, cells,
     assert series["kinetic_energy"].max() < released
     assert summary["water_through_boundaries"] <= 0.0
     assert abs(summary["water_volume_error"]) <= 1e-10
+
+
+@pytest.mark.parametrize("courant", [0.5, 0.9, 1.0])
+@pytest.mark.parametrize("limiter", ["van-leer", "mc"])
+def test_limited_convection_stays_bounded_up_to_courant_one(limiter, courant):
+    """A step in v carried by a uniform u = 1 (inviscid, no pressure) for 30 steps at face
+    Courant number 0.5, 0.9 and 1 (v uniform along y, open top and bottom, so that only
+    the transport along x changes it): v* stays within the step's values [0, 1] to round-off,
+    which Sweby's factor 1 - nu on the limited correction gives (TVD for nu <= 1, Sweby
+    1984); forward Euler on the plain MUSCL correction is TVD only to nu = 1/2 and
+    overshoots above 1/2 (measured: 7 % at 0.9, 8 % at 1)."""
+    grid = Grid(40, 4, 1.0, 0.1)
+    boundary = Boundary.walls(grid, (INFLOW, OPEN, OPEN, OPEN))
+    boundary.normal[LEFT] = np.ones(grid.ny)
+    boundary.tangential[LEFT] = np.ones(grid.ny + 1)  # v = 1 flows in
+    u = np.ones((grid.nx + 1, grid.ny))
+    v = np.zeros((grid.nx, grid.ny + 1))
+    v[: grid.nx // 2, :] = 1.0
+    rho_u, rho_v = np.ones_like(u), np.ones_like(v)
+    mu_c, mu_corner = np.zeros((grid.nx, grid.ny)), np.zeros((grid.nx + 1, grid.ny + 1))
+    p = np.zeros((grid.nx, grid.ny))
+    for _ in range(30):
+        _, v, _, _ = predictor(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v,
+                               courant * grid.dx, limiter)
+        assert v.min() >= -1e-12 and v.max() <= 1.0 + 1e-12, (v.min(), v.max())

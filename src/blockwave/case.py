@@ -151,7 +151,7 @@ class TimeControl(Section):
     """How long to run, and the time-step limits."""
 
     end: float = Field(gt=0, description="simulated time in s")
-    cfl: float = Field(default=0.3, gt=0, le=0.5, description="Courant number of the fluid speed")
+    cfl: float = Field(default=0.3, gt=0, le=1.0, description="Courant number of the fluid speed (the VOF splits a step into sub-steps of Courant number ≤ 0.5)")
     dt_max: float = Field(default=1e-3, gt=0, description="largest time step in s")
     dt_initial: float | None = Field(default=None, gt=0, description="first time step in s (≤ dt_max)")
 

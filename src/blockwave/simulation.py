@@ -14,7 +14,8 @@ Per step n → n+1 (Δtⁿ chosen below):
 4. kinematics: the bodies take the rigid motion of the new flow in their cells and
    move; their force, torque and deformation are measured;
 5. vof: the water fraction advected by the new, divergence-free velocity
-   (Weymouth–Yue split PLIC, face CFL ≤ 0.5) within the room the solids leave,
+   (Weymouth–Yue split PLIC, face CFL ≤ 0.5: the step is split into as many
+   VOF sub-steps as that needs) within the room the solids leave,
    water pushed out by a moving body moved to its neighbours, never destroyed;
 6. output: series, gauges, bodies (every step), fields and frames (every
    ``output.every`` seconds of simulated time).
@@ -22,9 +23,12 @@ Per step n → n+1 (Δtⁿ chosen below):
 Time step: ``Δt = min(dt_max, cfl·min(dx/|u|max, dy/|v|max), 1.2·Δtⁿ⁻¹)``, bodies
 moving at most a quarter cell per step (the last steps split so the run lands on
 its end time). The CFL bound is the interface's: the implicit scheme has no
-stability limit, so a case without water (one fluid) steps by dt_max. A
-step whose new velocity breaks the VOF's CFL ≤ 0.5 is rejected and retried with
-half the step (the state is untouched until a step is accepted). The first step
+stability limit, so a case without water (one fluid) steps by dt_max. The
+VOF advects with the new velocity in ``ceil(CFL / 0.5)`` sub-steps, CFL the face
+Courant number of that velocity over the whole step, so a flow that accelerates
+beyond the step's CFL costs one more VOF sweep pair, not a rejected flow step
+(rejecting and halving the step cost 14 % of the projection's flow steps on the
+dam break with obstacle at CFL 0.5, 48²). The first step
 also respects the free-fall bound ``|g|Δt² ≤ cfl·min(dx, dy)`` since the fluid at
 rest gives no velocity scale.
 
@@ -46,6 +50,7 @@ the checkpoint and end the run with ``status: "interrupted"``.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -253,7 +258,7 @@ class Simulation:
             candidates += self._vof_bounds(h)
         if self.projection:
             materials = self.current_materials
-            candidates.append(explicit_time_step(grid, state.u, state.v, materials.rho_u, materials.rho_v,
+            candidates.append(explicit_time_step(grid, self.boundary, state.u, state.v, materials.rho_u, materials.rho_v,
                                                  materials.mu_c, materials.mu_corner, case_time.cfl))
         bodies = self.ensemble.state
         if self.ensemble.count:
@@ -279,17 +284,13 @@ class Simulation:
         return bounds
 
     def advance(self, dt: float) -> StepReport:
-        """Try one step of size dt; halve it until the VOF's CFL holds. Commits the step."""
+        """One step of size dt, committed."""
         solid, materials = self.solid, self.current_materials
-        while True:
-            self._check_dt(dt)
-            brinkman = self.ensemble.brinkman(materials.rho_u, materials.rho_v, dt)
-            drive = self._collision_forces(solid, dt)
-            result = self._flow_step(materials, brinkman, drive, dt)
-            self._check_velocity(result.u, result.v)
-            if not self.wet or max_cfl(result.u, result.v, dt, self.grid) <= VOF_CFL_LIMIT:
-                break
-            dt *= 0.5
+        self._check_dt(dt)
+        brinkman = self.ensemble.brinkman(materials.rho_u, materials.rho_v, dt)
+        drive = self._collision_forces(solid, dt)
+        result = self._flow_step(materials, brinkman, drive, dt)
+        self._check_velocity(result.u, result.v)
         started = time.perf_counter()
         applied = None if self.contacts is None else (self.contacts.applied_force, self.contacts.applied_torque)
         self.ensemble.advance(solid, result.u, result.v, dt, self.gravity, brinkman, applied, rigid=materials.rigid)
@@ -305,9 +306,13 @@ class Simulation:
 
     def _advect_water(self, result, solid: SolidField, room: np.ndarray, dt: float) -> np.ndarray:
         started = time.perf_counter()
-        water = advect(self.state.water, result.u, result.v, dt, self.grid, self.boundary.kinds, self.state.step,
-                       capacity=1.0 - solid.fraction,  # the room the fluxes saw: the solids at tⁿ
-                       boundary_inflow=self.water_inflow)
+        sub_steps = max(1, math.ceil(max_cfl(result.u, result.v, dt, self.grid) / VOF_CFL_LIMIT))
+        water = self.state.water
+        for sub_step in range(sub_steps):  # the sweep order alternates from the step's parity
+            water = advect(water, result.u, result.v, dt / sub_steps, self.grid, self.boundary.kinds,
+                           self.state.step + sub_step,
+                           capacity=1.0 - solid.fraction,  # the room the fluxes saw: the solids at tⁿ
+                           boundary_inflow=self.water_inflow)
         water, moved = redistribute_excess(water, room, self.grid)
         self.moved_water += moved
         self.timings["vof"] += time.perf_counter() - started

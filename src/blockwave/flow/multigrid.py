@@ -7,54 +7,66 @@ grid (:mod:`blockwave.grid`),
 
 written here as the symmetric positive (semi-)definite system ``A phi = b`` with
 ``A = -D beta G`` (D, G the divergence and gradient of :mod:`blockwave.flow.operators`),
-``b = -div(u*)/dt``. Per cell (i, j)::
+``b = -div(u*)/dt``. Per cell (i, j), with the face couplings ``gx = beta / hx^2``,
+``gy = beta / hy^2``::
 
-    (A phi)_ij = [cx_{i+1,j} (phi_ij - phi_{i+1,j}) + cx_{i,j} (phi_ij - phi_{i-1,j})] / hx^2
-               + [cy_{i,j+1} (phi_ij - phi_{i,j+1}) + cy_{i,j} (phi_ij - phi_{i,j-1})] / hy^2
+    (A phi)_ij = gx_{i+1,j} (phi_ij - phi_{i+1,j}) + gx_{i,j} (phi_ij - phi_{i-1,j})
+               + gy_{i,j+1} (phi_ij - phi_{i,j+1}) + gy_{i,j} (phi_ij - phi_{i,j-1})
 
-with ``cx, cy`` the face coefficients beta and the values beyond the domain taken as 0.
-Boundary faces: walls and inflow sides prescribe the normal velocity, so the gradient
-there is not used (Neumann, coefficient 0); an OPEN side holds phi = 0 on the boundary,
-half a cell from the centre (Dirichlet, coefficient 2 beta), as ``pressure_gradient``.
-Without an open side A is singular (constants): the right-hand side is projected onto
-zero mean and so is every preconditioned residual.
+and the values beyond the domain taken as 0. Boundary faces: walls and inflow sides
+prescribe the normal velocity, so the gradient there is not used (Neumann, coupling 0);
+an OPEN side holds phi = 0 on the boundary, half a cell from the centre (Dirichlet,
+coupling 2 beta / h^2), as ``pressure_gradient``. Without an open side A is singular
+(constants): the right-hand side is projected onto zero mean and so is every
+preconditioned residual.
 
 Solver: conjugate gradients preconditioned by one V(2, 2)-cycle (Tatebe 1993, "The
 multigrid preconditioned conjugate gradient method", NASA CP 3224; Trottenberg,
-Oosterlee & Schüller 2001, *Multigrid*, §7.8). The cycle is symmetric, as CG needs:
+Oosterlee & Schüller 2001, *Multigrid*, §7.8), the whole iteration in one compiled
+call. The cycle is symmetric, as CG needs:
 
 * smoothing: red-black Gauss-Seidel, red then black before the coarse correction, black
   then red after it (the adjoint sweep);
+* levels: cell agglomeration, a coarse cell the 2 x 2 fine cells ``(2I..2I+1, 2J..2J+1)``
+  (a side of odd length ends in aggregates one cell wide): 48² → 24², 12², 6², 3², 2²;
+  175² → 88², 44², …, 2². A direction is halved while it has more than 2 cells and its
+  cells are at most sqrt(2) longer than those of the other direction (or the other has
+  2 cells left): cells longer one way are coarsened along the other only
+  (semi-coarsening, Trottenberg et al. §5.1), until they are near square, for the
+  point smoother damps only the errors smooth along the strong couplings (a 440 x 82
+  grid of 2.7:1 cells took 37 iterations halved both ways, 16 so). Every grid ends
+  with at most 2 x 2 cells;
 * transfer: piecewise-constant prolongation P (a fine cell takes the correction of the
-  coarse cell holding it) and R = P^T / 4 (the mean of the four fine residuals);
-* coarse operators by rediscretisation with restricted coefficients: a coarse face
-  coefficient is the mean of the two fine face coefficients that make it up (the
-  "conductances in parallel" of Wesseling 1992, *An Introduction to Multigrid
-  Methods*, §5.6). With piecewise-constant P this is the Galerkin operator P^T A P
-  up to the factor 2 of the cell-centred agglomeration, which keeps the coarse
-  operators aware of where the density jumps; CG absorbs the slower V-cycle of
-  constant interpolation (Braess 1995, Numer. Math. 70, 281). Measured (random
-  right-hand side, 1e-10 relative max-norm, 64² to 512², open top): uniform beta
-  8-9 iterations; a 1000:1 layer, drop or both 9-13 (tests/test_multigrid.py).
-  Alternatives measured and rejected: bilinear prolongation with the same
-  coefficients 18-41 iterations (growing with the grid), a series (harmonic)
-  combination of the coefficients along the normal 16-71, the Galerkin scaling 2x
-  of the coefficients 31-68;
-* levels: a grid is coarsened by 2 in both directions while nx and ny are both even
-  and the coarse grid keeps at least 2 cells each way; the coarsest level is solved
-  directly (SuperLU of its 5-point matrix, assembled straight into CSR arrays; one
-  cell pinned to 0 when the operator is singular, which keeps the factor symmetric
-  positive definite). A grid with an odd side (e.g. 41 cells) stops coarsening there,
-  and its coarsest level is as large as that side allows.
+  coarse cell holding it) and restriction R = P^T (the sum of the fine residuals of an
+  aggregate);
+* coarse operators: half the Galerkin operator, ``A_c = P^T A P / 2``: a coarse face's
+  coupling is half the sum of the fine couplings across it (the sum alone across the
+  faces along a direction that is not coarsened). On 2 x 2 aggregates this is
+  rediscretisation with the mean of the two fine face coefficients ("conductances in
+  parallel", Wesseling 1992, *An Introduction to Multigrid Methods*, §5.6) up to the
+  factor 4 of the coarse cell's area, which keeps the coarse operators aware of where
+  the density jumps; the factor 1/2 corrects the too-stiff coarse operator of constant
+  interpolation (the over-correction of aggregation, Braess 1995, Numer. Math. 70, 281;
+  Blaheta 1986), and CG absorbs the rest. Measured (random right-hand side, 1e-10
+  relative max-norm, 64² to 512², open top): uniform beta 8-9 iterations; a 1000:1
+  layer, drop or both 9-13; sides that turn odd on several levels 15-17
+  (tests/test_multigrid.py). Alternatives measured and
+  rejected: bilinear prolongation with the same coefficients 18-41 iterations (growing
+  with the grid), a series (harmonic) combination of the coefficients along the normal
+  16-71, the full Galerkin operator 31-68;
+* coarsest level: Cholesky factor of its band matrix (LAPACK ``pbtrf`` through SciPy,
+  cells numbered along the short side), the triangular solves compiled; one cell pinned
+  to 0 when the operator is singular, which keeps the factor symmetric positive definite.
 
 Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``.
 
-Layout and cost: every level's arrays are allocated once per grid (``_Level.empty``);
-a solve refills only the face coefficients. Corrections and CG directions carry one
-layer of zero ghosts, so the stencils have no boundary branch. Measured at 512 x 256
-(2 loaded cores): a red-black colour sweep 3.2 ns per cell update, one dam-break solve
-(8.3 iterations) ~36 ms. The kernels are serial: ``prange`` over i in the smoother took
-12 ms per sweep on 2 threads against 0.2 ms on one (thread wake-up on the shared machine).
+Layout and cost: every level's arrays are allocated once per grid; a solve refills only
+the couplings and runs CG and its V-cycles in one compiled call (``_pcg``; the cycle
+called level by level from Python, its coarsest level by SuperLU: 0.9-1.0 ms per solve
+at 48² against 0.7-0.9 ms, same run). Corrections and CG directions carry one layer of zero
+ghosts, so the stencils have no boundary branch. The kernels are serial: ``prange``
+over i in the smoother took 12 ms per sweep on 2 threads against 0.2 ms on one (thread
+wake-up on the shared machine).
 """
 from __future__ import annotations
 
@@ -64,147 +76,188 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 from numba.typed import List
-from scipy.sparse import csc_matrix
-from scipy.sparse.linalg import splu
+from scipy.linalg import cholesky_banded
 
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Grid
 
 SMOOTHING_SWEEPS = 2  # red-black sweeps before and after the coarse correction
-MIN_COARSE_CELLS = 2  # per direction on the coarsest level
+COARSEST_SIDE = 2  # coarsening stops when a side has this many cells or fewer
+COARSE_SCALE = 0.5  # on the couplings across a coarsened direction (A_c = P^T A P / 2 when both are)
+ASPECT_LIMIT = 2.0**0.5  # a direction is coarsened while its cells are at most this much longer than the shortest
 
 
-# ----------------------------------------------------------------------------- kernels
+# ----------------------------------------------------------------------------- stencil kernels
 
 
 @njit(cache=True, inline="always")
-def _a_phi(phi, cx, cy, ihx2, ihy2, i, j):
+def _a_phi(phi, gx, gy, i, j):
     """(A phi)_ij, phi padded by one layer of zeros (``phi[i + 1, j + 1]`` is cell (i, j)):
     the values beyond the domain are 0 without a branch."""
     p = phi[i + 1, j + 1]
-    return (ihx2 * (cx[i + 1, j] * (p - phi[i + 2, j + 1]) + cx[i, j] * (p - phi[i, j + 1]))
-            + ihy2 * (cy[i, j + 1] * (p - phi[i + 1, j + 2]) + cy[i, j] * (p - phi[i + 1, j])))
+    return (gx[i + 1, j] * (p - phi[i + 2, j + 1]) + gx[i, j] * (p - phi[i, j + 1])
+            + gy[i, j + 1] * (p - phi[i + 1, j + 2]) + gy[i, j] * (p - phi[i + 1, j]))
 
 
 @njit(cache=True)
-def _apply(phi, cx, cy, ihx2, ihy2, out):
+def _apply(phi, gx, gy, out):
     """out = A phi (phi padded, out (nx, ny))."""
     nx, ny = out.shape
     for i in range(nx):
         for j in range(ny):
-            out[i, j] = _a_phi(phi, cx, cy, ihx2, ihy2, i, j)
+            out[i, j] = _a_phi(phi, gx, gy, i, j)
 
 
 @njit(cache=True)
-def _residual(phi, b, cx, cy, ihx2, ihy2, out):
+def _residual(phi, b, gx, gy, out):
     """out = b - A phi (phi padded)."""
     nx, ny = out.shape
     for i in range(nx):
         for j in range(ny):
-            out[i, j] = b[i, j] - _a_phi(phi, cx, cy, ihx2, ihy2, i, j)
+            out[i, j] = b[i, j] - _a_phi(phi, gx, gy, i, j)
 
 
 @njit(cache=True, error_model="numpy")
-def _smooth_colour(phi, b, cx, cy, ihx2, ihy2, colour):
+def _smooth_colour(phi, b, gx, gy, colour):
     """Gauss-Seidel update of the cells with (i + j) % 2 == colour (phi padded)::
 
-        phi_ij = (b_ij + sum_nb c_nb phi_nb / h^2) / (sum_nb c_nb / h^2)
+        phi_ij = (b_ij + sum_nb g_nb phi_nb) / sum_nb g_nb
     """
     nx, ny = b.shape
     for i in range(nx):
         for j in range((i + colour) % 2, ny, 2):
-            diagonal = ihx2 * (cx[i + 1, j] + cx[i, j]) + ihy2 * (cy[i, j + 1] + cy[i, j])
-            off = (ihx2 * (cx[i + 1, j] * phi[i + 2, j + 1] + cx[i, j] * phi[i, j + 1])
-                   + ihy2 * (cy[i, j + 1] * phi[i + 1, j + 2] + cy[i, j] * phi[i + 1, j]))
+            diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
+            off = (gx[i + 1, j] * phi[i + 2, j + 1] + gx[i, j] * phi[i, j + 1]
+                   + gy[i, j + 1] * phi[i + 1, j + 2] + gy[i, j] * phi[i + 1, j])
             phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
 
 
 @njit(cache=True)
-def _prolong_add(coarse, fine):
+def _prolong_add(coarse, fine, sx, sy):
     """fine += P coarse (both padded): each fine cell takes the correction of the coarse
-    cell holding it."""
+    cell holding it (``sx``, ``sy``: 1 along a coarsened direction, 0 along the other)."""
     nx, ny = fine.shape[0] - 2, fine.shape[1] - 2
     for i in range(nx):
         for j in range(ny):
-            fine[i + 1, j + 1] += coarse[i // 2 + 1, j // 2 + 1]
+            fine[i + 1, j + 1] += coarse[(i >> sx) + 1, (j >> sy) + 1]
 
 
 @njit(cache=True)
-def _restrict(fine, coarse):
-    """coarse = P^T fine / 4: the mean of the four fine cells (the transpose of P, scaled)."""
-    cnx, cny = coarse.shape
-    for i in range(cnx):
-        for j in range(cny):
-            coarse[i, j] = 0.25 * (fine[2 * i, 2 * j] + fine[2 * i + 1, 2 * j] + fine[2 * i, 2 * j + 1]
-                                   + fine[2 * i + 1, 2 * j + 1])
-
-
-@njit(cache=True)
-def _descend(cxs, cys, ihx2, ihy2, rhss, phis, works, sweeps):
-    """The down leg of a V-cycle: on every level but the coarsest, from a zero guess,
-    ``sweeps`` red-black sweeps, then the restricted residual as the next level's rhs."""
-    for k in range(len(cxs) - 1):
-        phi, rhs, cx, cy = phis[k], rhss[k], cxs[k], cys[k]
-        phi[:, :] = 0.0
-        for _ in range(sweeps):
-            _smooth_colour(phi, rhs, cx, cy, ihx2[k], ihy2[k], 0)
-            _smooth_colour(phi, rhs, cx, cy, ihx2[k], ihy2[k], 1)
-        _residual(phi, rhs, cx, cy, ihx2[k], ihy2[k], works[k])
-        _restrict(works[k], rhss[k + 1])
-
-
-@njit(cache=True)
-def _ascend(cxs, cys, ihx2, ihy2, rhss, phis, sweeps):
-    """The up leg: from the level above the coarsest to the finest, add the prolonged
-    correction, then ``sweeps`` black-red sweeps (the adjoint of the down leg's)."""
-    for k in range(len(cxs) - 2, -1, -1):
-        phi, rhs, cx, cy = phis[k], rhss[k], cxs[k], cys[k]
-        _prolong_add(phis[k + 1], phi)
-        for _ in range(sweeps):
-            _smooth_colour(phi, rhs, cx, cy, ihx2[k], ihy2[k], 1)
-            _smooth_colour(phi, rhs, cx, cy, ihx2[k], ihy2[k], 0)
-
-
-@njit(cache=True)
-def _coarse_coefficients(cx, cy, ccx, ccy):
-    """Face coefficients of the coarse grid into (ccx, ccy): the mean of the two fine faces
-    on each."""
-    cnx, cny = ccy.shape[0], ccx.shape[1]
-    for i in range(cnx + 1):
-        for j in range(cny):
-            ccx[i, j] = 0.5 * (cx[2 * i, 2 * j] + cx[2 * i, 2 * j + 1])
-    for i in range(cnx):
-        for j in range(cny + 1):
-            ccy[i, j] = 0.5 * (cy[2 * i, 2 * j] + cy[2 * i + 1, 2 * j])
-
-
-@njit(cache=True)
-def _csr(cx, cy, ihx2, ihy2, pin):
-    """CSR arrays (indptr, indices, data) of A on one level; cell 0 pinned if ``pin``."""
-    nx, ny = cx.shape[0] - 1, cx.shape[1]
-    n = nx * ny
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    indices = np.empty(5 * n, dtype=np.int64)
-    data = np.empty(5 * n)
-    k = 0
+def _restrict(fine, coarse, sx, sy):
+    """coarse = P^T fine: the sum of the fine cells of each aggregate."""
+    coarse[:, :] = 0.0
+    nx, ny = fine.shape
     for i in range(nx):
         for j in range(ny):
-            row = i * ny + j
-            diagonal = ihx2 * (cx[i + 1, j] + cx[i, j]) + ihy2 * (cy[i, j + 1] + cy[i, j])
-            entries = ((row - ny, i > 0, -ihx2 * cx[i, j]), (row - 1, j > 0, -ihy2 * cy[i, j]),
-                       (row, True, diagonal), (row + 1, j + 1 < ny, -ihy2 * cy[i, j + 1]),
-                       (row + ny, i + 1 < nx, -ihx2 * cx[i + 1, j]))
-            for col, present, value in entries:
-                if not present:
-                    continue
-                if pin and (row == 0 or col == 0):
-                    if row != col:
-                        continue
-                    value = 1.0
-                indices[k] = col
-                data[k] = value
-                k += 1
-            indptr[row + 1] = k
-    return indptr, indices[:k], data[:k]
+            coarse[i >> sx, j >> sy] += fine[i, j]
+
+
+@njit(cache=True)
+def _coarse_couplings(gx, gy, cgx, cgy, sx, sy):
+    """Couplings of the coarse level into (cgx, cgy): the sum of the fine couplings across
+    each coarse face (coarse face I lies on fine face min(2I, nx) along a coarsened
+    direction), times COARSE_SCALE on the faces normal to a coarsened direction."""
+    nx, ny = gy.shape[0], gx.shape[1]
+    scale_x, scale_y = COARSE_SCALE if sx else 1.0, COARSE_SCALE if sy else 1.0
+    cgx[:, :] = 0.0
+    cgy[:, :] = 0.0
+    for big_i in range(cgx.shape[0]):
+        i = min(big_i << sx, nx)
+        for j in range(ny):
+            cgx[big_i, j >> sy] += scale_x * gx[i, j]
+    for i in range(nx):
+        for big_j in range(cgy.shape[1]):
+            cgy[i >> sx, big_j] += scale_y * gy[i, min(big_j << sy, ny)]
+
+
+# ----------------------------------------------------------------------------- coarsest level
+
+
+@njit(cache=True, inline="always")
+def _band_index(i, j, nx, ny):
+    """The coarsest level's cell number: along the shorter side first (band width = that side)."""
+    return i * ny + j if ny <= nx else j * nx + i
+
+
+@njit(cache=True)
+def _band_matrix(gx, gy, pin):
+    """A of the coarsest level in LAPACK's lower band storage ``ab[k, m] = A[m + k, m]``;
+    cell 0 pinned (identity row and column) if ``pin``."""
+    nx, ny = gy.shape[0], gx.shape[1]
+    width = min(nx, ny)
+    ab = np.zeros((width + 1, nx * ny))
+    for i in range(nx):
+        for j in range(ny):
+            m = _band_index(i, j, nx, ny)
+            ab[0, m] = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
+            for neighbour, coupling, present in ((_band_index(i + 1, j, nx, ny), gx[i + 1, j], i + 1 < nx),
+                                                  (_band_index(i, j + 1, nx, ny), gy[i, j + 1], j + 1 < ny)):
+                if present and not (pin and m == 0):
+                    ab[neighbour - m, m] = -coupling
+    if pin:
+        ab[0, 0] = 1.0
+    return ab
+
+
+@njit(cache=True)
+def _band_solve(factor, rhs, phi, pin):
+    """phi (padded) = A^-1 rhs on the coarsest level from the band Cholesky ``factor``
+    (L in lower band storage): L y = rhs, then L^T x = y."""
+    nx, ny = rhs.shape
+    n, width = nx * ny, factor.shape[0] - 1
+    x = np.empty(n)
+    for i in range(nx):
+        for j in range(ny):
+            x[_band_index(i, j, nx, ny)] = rhs[i, j]
+    if pin:
+        x[0] = 0.0
+    for m in range(n):
+        for k in range(1, min(width, m) + 1):
+            x[m] -= factor[k, m - k] * x[m - k]
+        x[m] /= factor[0, m]
+    for m in range(n - 1, -1, -1):
+        for k in range(1, min(width, n - 1 - m) + 1):
+            x[m] -= factor[k, m] * x[m + k]
+        x[m] /= factor[0, m]
+    for i in range(nx):
+        for j in range(ny):
+            phi[i + 1, j + 1] = x[_band_index(i, j, nx, ny)]
+
+
+# ----------------------------------------------------------------------------- V-cycle and CG
+
+
+@njit(cache=True)
+def _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, sweeps):
+    """One V-cycle on ``rhss[0]`` from a zero guess into ``phis[0]``: on every level but the
+    coarsest ``sweeps`` red-black sweeps and the restricted residual as the next level's
+    right-hand side; the direct solve of the coarsest; back up, the prolonged correction
+    and ``sweeps`` black-red sweeps (the adjoint of the down leg's)."""
+    last = len(gxs) - 1
+    for k in range(last):
+        phi, rhs, gx, gy = phis[k], rhss[k], gxs[k], gys[k]
+        phi[:, :] = 0.0
+        for _ in range(sweeps):
+            _smooth_colour(phi, rhs, gx, gy, 0)
+            _smooth_colour(phi, rhs, gx, gy, 1)
+        _residual(phi, rhs, gx, gy, works[k])
+        _restrict(works[k], rhss[k + 1], shifts[k, 0], shifts[k, 1])
+    _band_solve(factor, rhss[last], phis[last], pin)
+    for k in range(last - 1, -1, -1):
+        phi, rhs, gx, gy = phis[k], rhss[k], gxs[k], gys[k]
+        _prolong_add(phis[k + 1], phi, shifts[k, 0], shifts[k, 1])
+        for _ in range(sweeps):
+            _smooth_colour(phi, rhs, gx, gy, 1)
+            _smooth_colour(phi, rhs, gx, gy, 0)
+
+
+@njit(cache=True)
+def _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, residual, z):
+    """z = (one V-cycle on the residual), of zero mean when A is singular."""
+    rhss[0][:, :] = residual
+    _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, SMOOTHING_SWEEPS)
+    z[:, :] = phis[0][1:-1, 1:-1]
+    if pin:
+        z -= z.mean()
 
 
 @njit(cache=True)
@@ -249,35 +302,55 @@ def _new_direction(direction, z, scale):
             direction[i + 1, j + 1] = z[i, j] + scale * direction[i + 1, j + 1]
 
 
+@njit(cache=True)
+def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_iterations):
+    """Preconditioned CG on ``A phi = b`` from the padded guess ``phi`` (updated in place)
+    until ``max|r| <= limit``: returns (iterations, max|r|)."""
+    gx, gy = gxs[0], gys[0]
+    r = np.empty_like(b)
+    _residual(phi, b, gx, gy, r)
+    residual = _max_abs(r)
+    if residual <= limit:
+        return 0, residual
+    z, q = np.empty_like(b), np.empty_like(b)
+    _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, r, z)
+    direction = np.zeros_like(phi)
+    direction[1:-1, 1:-1] = z
+    rz = _dot(r, z, 0)
+    for iteration in range(1, max_iterations + 1):
+        _apply(direction, gx, gy, q)
+        residual = _cg_update(phi, r, direction, q, rz / _dot(direction, q, 1))
+        if residual <= limit:
+            return iteration, residual
+        _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, r, z)
+        rz_new = _dot(r, z, 0)
+        _new_direction(direction, z, rz_new / rz)
+        rz = rz_new
+    return max_iterations, residual
+
+
 # ----------------------------------------------------------------------------- hierarchy
 
 
-def level_shapes(nx: int, ny: int) -> list[tuple[int, int]]:
-    """Grid sizes from fine to coarsest (see module docstring, "levels")."""
+def level_shapes(nx: int, ny: int, hx: float, hy: float) -> list[tuple[int, int]]:
+    """Grid sizes from fine to coarsest for cells hx x hy (module docstring, "levels")."""
     shapes = [(nx, ny)]
-    while nx % 2 == 0 and ny % 2 == 0 and nx // 2 >= MIN_COARSE_CELLS and ny // 2 >= MIN_COARSE_CELLS:
-        nx, ny = nx // 2, ny // 2
+    while nx > COARSEST_SIDE or ny > COARSEST_SIDE:
+        finest = min(hx, hy)
+        along_x = nx > COARSEST_SIDE and (hx <= ASPECT_LIMIT * finest or ny <= COARSEST_SIDE)
+        along_y = ny > COARSEST_SIDE and (hy <= ASPECT_LIMIT * finest or nx <= COARSEST_SIDE)
+        if along_x:
+            nx, hx = (nx + 1) // 2, 2.0 * hx
+        if along_y:
+            ny, hy = (ny + 1) // 2, 2.0 * hy
         shapes.append((nx, ny))
     return shapes
 
 
-@dataclass
-class _Level:
-    """One level's arrays, allocated once per grid: face coefficients (refilled every
-    solve), right-hand side, correction (padded by a layer of zeros) and residual."""
-
-    cx: np.ndarray
-    cy: np.ndarray
-    ihx2: float
-    ihy2: float
-    rhs: np.ndarray
-    phi: np.ndarray
-    work: np.ndarray
-
-    @classmethod
-    def empty(cls, nx: int, ny: int, hx: float, hy: float) -> "_Level":
-        return cls(np.zeros((nx + 1, ny)), np.zeros((nx, ny + 1)), 1.0 / hx**2, 1.0 / hy**2, np.zeros((nx, ny)),
-                   np.zeros((nx + 2, ny + 2)), np.zeros((nx, ny)))
+def _shifts(shapes: list[tuple[int, int]]) -> np.ndarray:
+    """(levels - 1, 2): 1 where a level's side is halved on the next level, else 0."""
+    return np.array([[int(c != f) for f, c in zip(fine, coarse)] for fine, coarse in zip(shapes, shapes[1:])],
+                    dtype=np.int64).reshape(-1, 2)
 
 
 @dataclass
@@ -286,7 +359,7 @@ class SolveResult:
     iterations: int  # preconditioned CG iterations (one V-cycle each)
     residual: float  # max|b - A phi| at the end
     converged: bool
-    t_setup: float  # s: coefficient restriction and the coarsest factorisation
+    t_setup: float  # s: coupling restriction and the coarsest factorisation
 
 
 class PoissonMultigrid:
@@ -297,100 +370,56 @@ class PoissonMultigrid:
         self.grid = grid
         self.kinds = np.asarray(kinds, dtype=np.int64)
         self.singular = not bool(np.any(self.kinds == OPEN))
-        self.shapes = level_shapes(grid.nx, grid.ny)
-        self._levels = [_Level.empty(nx, ny, grid.lx / nx, grid.ly / ny) for nx, ny in self.shapes]
-        # the same arrays as typed lists, for the jitted legs of the V-cycle (one call each)
-        levels = self._levels
-        self._legs = (List([lv.cx for lv in levels]), List([lv.cy for lv in levels]),
-                      np.array([lv.ihx2 for lv in levels]), np.array([lv.ihy2 for lv in levels]),
-                      List([lv.rhs for lv in levels]), List([lv.phi for lv in levels]))
-        self._works = List([lv.work for lv in levels])
+        self.shapes = level_shapes(grid.nx, grid.ny, grid.dx, grid.dy)
+        self._shifts = _shifts(self.shapes)
+        # every level's arrays, allocated once, as typed lists for the compiled cycle
+        self._gxs = List([np.zeros((nx + 1, ny)) for nx, ny in self.shapes])
+        self._gys = List([np.zeros((nx, ny + 1)) for nx, ny in self.shapes])
+        self._rhss = List([np.zeros((nx, ny)) for nx, ny in self.shapes])
+        self._phis = List([np.zeros((nx + 2, ny + 2)) for nx, ny in self.shapes])
+        self._works = List([np.zeros((nx, ny)) for nx, ny in self.shapes])
 
-    def fine_coefficients(self, beta_u: np.ndarray, beta_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Face coefficients of the finest level: beta inside, 2 beta on OPEN sides, 0 on the
-        other boundary faces (Neumann)."""
-        cx = np.array(beta_u, dtype=np.float64)
-        cy = np.array(beta_v, dtype=np.float64)
+    def fine_couplings(self, beta_u: np.ndarray, beta_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Face couplings of the finest level: beta / h^2 inside, 2 beta / h^2 on OPEN sides,
+        0 on the other boundary faces (Neumann)."""
+        gx = np.array(beta_u, dtype=np.float64) / self.grid.dx**2
+        gy = np.array(beta_v, dtype=np.float64) / self.grid.dy**2
         for side, face in ((LEFT, (0, slice(None))), (RIGHT, (-1, slice(None)))):
-            cx[face] *= 2.0 if self.kinds[side] == OPEN else 0.0
+            gx[face] *= 2.0 if self.kinds[side] == OPEN else 0.0
         for side, face in ((BOTTOM, (slice(None), 0)), (TOP, (slice(None), -1))):
-            cy[face] *= 2.0 if self.kinds[side] == OPEN else 0.0
-        return cx, cy
+            gy[face] *= 2.0 if self.kinds[side] == OPEN else 0.0
+        return gx, gy
 
-    def _hierarchy(self, beta_u, beta_v) -> list[_Level]:
-        """The levels with the coefficients of (beta_u, beta_v), and the coarsest LU."""
-        levels = self._levels
-        levels[0].cx[:, :], levels[0].cy[:, :] = self.fine_coefficients(beta_u, beta_v)
-        for fine, coarse in zip(levels, levels[1:]):
-            _coarse_coefficients(fine.cx, fine.cy, coarse.cx, coarse.cy)
-        coarsest = levels[-1]
-        indptr, indices, data = _csr(coarsest.cx, coarsest.cy, coarsest.ihx2, coarsest.ihy2, self.singular)
-        n = coarsest.rhs.size
-        # A is symmetric: its CSR arrays are the CSC arrays of the same matrix
-        self._coarse_lu = splu(csc_matrix((data, indices, indptr), shape=(n, n)), permc_spec="MMD_AT_PLUS_A",
-                               options={"SymmetricMode": True})
-        return levels
+    def _set_up(self, beta_u, beta_v) -> np.ndarray:
+        """Every level's couplings for (beta_u, beta_v); returns the coarsest band factor."""
+        gxs, gys = self._gxs, self._gys
+        gxs[0][:, :], gys[0][:, :] = self.fine_couplings(beta_u, beta_v)
+        for k in range(len(self.shapes) - 1):
+            _coarse_couplings(gxs[k], gys[k], gxs[k + 1], gys[k + 1], *self._shifts[k])
+        band = _band_matrix(gxs[-1], gys[-1], self.singular)
+        return cholesky_banded(band, lower=True, check_finite=False)
 
     def operator(self, beta_u, beta_v, phi: np.ndarray) -> np.ndarray:
         """``A phi`` on the finest level (for tests and diagnostics)."""
-        cx, cy = self.fine_coefficients(beta_u, beta_v)
+        gx, gy = self.fine_couplings(beta_u, beta_v)
         out = np.empty_like(phi, dtype=np.float64)
-        _apply(_padded(phi), cx, cy, 1.0 / self.grid.dx**2, 1.0 / self.grid.dy**2, out)
+        _apply(_padded(phi), gx, gy, out)
         return out
-
-    def _coarse_solve(self, level: _Level) -> None:
-        rhs = level.rhs.ravel().copy()
-        if self.singular:
-            rhs[0] = 0.0
-        level.phi[1:-1, 1:-1] = self._coarse_lu.solve(rhs).reshape(level.rhs.shape)
-
-    def _vcycle(self, levels: list[_Level]) -> None:
-        """One V-cycle on ``levels[0].rhs`` from a zero guess into ``levels[0].phi``: the
-        jitted down leg, the direct solve of the coarsest level, the jitted up leg."""
-        _descend(*self._legs, self._works, SMOOTHING_SWEEPS)
-        self._coarse_solve(levels[-1])
-        _ascend(*self._legs, SMOOTHING_SWEEPS)
-
-    def _precondition(self, levels: list[_Level], residual: np.ndarray) -> np.ndarray:
-        levels[0].rhs[:, :] = residual
-        self._vcycle(levels)
-        z = levels[0].phi[1:-1, 1:-1].copy()
-        if self.singular:
-            z -= z.mean()
-        return z
 
     def solve(self, beta_u, beta_v, b, phi0=None, rtol: float = 1e-10, atol: float = 0.0,
               max_iterations: int = 100) -> SolveResult:
         """Solve ``A phi = b`` (b: (nx, ny)); beta_u (nx+1, ny), beta_v (nx, ny+1) > 0."""
         started = time.perf_counter()
-        levels = self._hierarchy(beta_u, beta_v)
+        factor = self._set_up(beta_u, beta_v)
         t_setup = time.perf_counter() - started
-        fine = levels[0]
-        args = (fine.cx, fine.cy, fine.ihx2, fine.ihy2)
         b = np.array(b, dtype=np.float64)
         if self.singular:
             b -= b.mean()
         phi = _padded(np.zeros_like(b) if phi0 is None else phi0)
-        r = np.empty_like(b)
-        _residual(phi, b, *args, r)
         limit = max(atol, rtol * _max_abs(b))
-        residual = _max_abs(r)
-        if residual <= limit:
-            return SolveResult(phi[1:-1, 1:-1].copy(), 0, residual, True, t_setup)
-        z = self._precondition(levels, r)
-        direction = _padded(z)
-        rz = _dot(r, z, 0)
-        q = np.empty_like(b)
-        for iteration in range(1, max_iterations + 1):
-            _apply(direction, *args, q)
-            residual = _cg_update(phi, r, direction, q, rz / _dot(direction, q, 1))
-            if residual <= limit:
-                return SolveResult(phi[1:-1, 1:-1].copy(), iteration, residual, True, t_setup)
-            z = self._precondition(levels, r)
-            rz_new = _dot(r, z, 0)
-            _new_direction(direction, z, rz_new / rz)
-            rz = rz_new
-        return SolveResult(phi[1:-1, 1:-1].copy(), max_iterations, residual, False, t_setup)
+        iterations, residual = _pcg(self._gxs, self._gys, self._shifts, self._rhss, self._phis, self._works, factor,
+                                    self.singular, b, phi, limit, max_iterations)
+        return SolveResult(phi[1:-1, 1:-1].copy(), iterations, residual, residual <= limit, t_setup)
 
 
 def _padded(a) -> np.ndarray:
