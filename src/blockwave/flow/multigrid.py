@@ -63,8 +63,14 @@ Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``.
 Layout and cost: every level's arrays are allocated once per grid; a solve refills only
 the couplings and runs CG and its V-cycles in one compiled call (``_pcg``; the cycle
 called level by level from Python, its coarsest level by SuperLU: 0.9-1.0 ms per solve
-at 48² against 0.7-0.9 ms, same run). Corrections and CG directions carry one layer of zero
-ghosts, so the stencils have no boundary branch. The kernels are serial: ``prange``
+at 48² against 0.6-0.9 ms, same run). The CG residual is the finest level's right-hand
+side and the preconditioned residual its correction (no copies); the first sweep pair
+of each level starts from the zero guess without clearing it (each colour reads only the
+other); q = A d and d.q share a pass. Together 5-10 % off a solve (48² to 512 x 256, the
+same iterates bit for bit); fusing the residual into the restriction was slower (its
+scatter does not vectorise). At 256², one red-black sweep pair costs ~3 ns per cell
+(strided by the colouring), about two thirds of an iteration. Corrections and CG
+directions carry one layer of zero ghosts, so the stencils have no boundary branch. The kernels are serial: ``prange``
 over i in the smoother took 12 ms per sweep on 2 threads against 0.2 ms on one (thread
 wake-up on the shared machine).
 """
@@ -117,18 +123,27 @@ def _residual(phi, b, gx, gy, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _smooth_colour(phi, b, gx, gy, colour):
-    """Gauss-Seidel update of the cells with (i + j) % 2 == colour (phi padded)::
+def _smooth(phi, b, gx, gy, first, from_zero):
+    """One red-black Gauss-Seidel sweep pair, the cells with (i + j) % 2 == ``first`` before
+    the others::
 
         phi_ij = (b_ij + sum_nb g_nb phi_nb) / sum_nb g_nb
-    """
+
+    in one pass over the rows: row i's first colour, then row i - 1's second, whose
+    neighbours (rows i - 2 .. i, first colour) are all updated by then, so the result is
+    that of the two colour sweeps one after the other. ``from_zero``: the sweep starts
+    from the zero guess, whose values are never read (each colour reads only the other),
+    so phi need not be cleared and the first colour is b / diag."""
     nx, ny = b.shape
-    for i in range(nx):
-        for j in range((i + colour) % 2, ny, 2):
-            diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
-            off = (gx[i + 1, j] * phi[i + 2, j + 1] + gx[i, j] * phi[i, j + 1]
-                   + gy[i, j + 1] * phi[i + 1, j + 2] + gy[i, j] * phi[i + 1, j])
-            phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
+    for row in range(nx + 1):
+        for i, start, zero in ((row, (row + first) % 2, from_zero), (row - 1, (row + first) % 2, False)):
+            if i < 0 or i >= nx:
+                continue
+            for j in range(start, ny, 2):
+                diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
+                off = 0.0 if zero else (gx[i + 1, j] * phi[i + 2, j + 1] + gx[i, j] * phi[i, j + 1]
+                                        + gy[i, j + 1] * phi[i + 1, j + 2] + gy[i, j] * phi[i + 1, j])
+                phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
 
 
 @njit(cache=True)
@@ -229,16 +244,14 @@ def _band_solve(factor, rhs, phi, pin):
 @njit(cache=True)
 def _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, sweeps):
     """One V-cycle on ``rhss[0]`` from a zero guess into ``phis[0]``: on every level but the
-    coarsest ``sweeps`` red-black sweeps and the restricted residual as the next level's
-    right-hand side; the direct solve of the coarsest; back up, the prolonged correction
-    and ``sweeps`` black-red sweeps (the adjoint of the down leg's)."""
+    coarsest ``sweeps`` red-black sweep pairs and the restricted residual as the next
+    level's right-hand side; the direct solve of the coarsest; back up, the prolonged
+    correction and ``sweeps`` black-red sweep pairs (the adjoint of the down leg's)."""
     last = len(gxs) - 1
     for k in range(last):
         phi, rhs, gx, gy = phis[k], rhss[k], gxs[k], gys[k]
-        phi[:, :] = 0.0
-        for _ in range(sweeps):
-            _smooth_colour(phi, rhs, gx, gy, 0)
-            _smooth_colour(phi, rhs, gx, gy, 1)
+        for sweep in range(sweeps):
+            _smooth(phi, rhs, gx, gy, 0, sweep == 0)
         _residual(phi, rhs, gx, gy, works[k])
         _restrict(works[k], rhss[k + 1], shifts[k, 0], shifts[k, 1])
     _band_solve(factor, rhss[last], phis[last], pin)
@@ -246,17 +259,16 @@ def _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, sweeps):
         phi, rhs, gx, gy = phis[k], rhss[k], gxs[k], gys[k]
         _prolong_add(phis[k + 1], phi, shifts[k, 0], shifts[k, 1])
         for _ in range(sweeps):
-            _smooth_colour(phi, rhs, gx, gy, 1)
-            _smooth_colour(phi, rhs, gx, gy, 0)
+            _smooth(phi, rhs, gx, gy, 1, False)
 
 
 @njit(cache=True)
-def _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, residual, z):
-    """z = (one V-cycle on the residual), of zero mean when A is singular."""
-    rhss[0][:, :] = residual
+def _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin):
+    """z = one V-cycle on the residual, which is ``rhss[0]``, into ``phis[0]`` (padded), of
+    zero mean when A is singular."""
     _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, SMOOTHING_SWEEPS)
-    z[:, :] = phis[0][1:-1, 1:-1]
     if pin:
+        z = phis[0][1:-1, 1:-1]
         z -= z.mean()
 
 
@@ -295,35 +307,47 @@ def _cg_update(phi, r, direction, q, alpha):
 
 @njit(cache=True)
 def _new_direction(direction, z, scale):
-    """direction = z + scale direction (direction padded)."""
-    nx, ny = z.shape
+    """direction = z + scale direction (both padded)."""
+    nx, ny = z.shape[0] - 2, z.shape[1] - 2
+    for i in range(1, nx + 1):
+        for j in range(1, ny + 1):
+            direction[i, j] = z[i, j] + scale * direction[i, j]
+
+
+@njit(cache=True)
+def _apply_dot(direction, gx, gy, q):
+    """q = A direction; returns direction . q (direction padded)."""
+    nx, ny = q.shape
+    total = 0.0
     for i in range(nx):
         for j in range(ny):
-            direction[i + 1, j + 1] = z[i, j] + scale * direction[i + 1, j + 1]
+            q[i, j] = _a_phi(direction, gx, gy, i, j)
+            total += direction[i + 1, j + 1] * q[i, j]
+    return total
 
 
 @njit(cache=True)
 def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_iterations):
     """Preconditioned CG on ``A phi = b`` from the padded guess ``phi`` (updated in place)
-    until ``max|r| <= limit``: returns (iterations, max|r|)."""
-    gx, gy = gxs[0], gys[0]
-    r = np.empty_like(b)
+    until ``max|r| <= limit``: returns (iterations, max|r|). The residual r lives in the
+    finest level's right-hand side and the preconditioned z in its correction, so the
+    V-cycle needs no copies."""
+    gx, gy, r, z = gxs[0], gys[0], rhss[0], phis[0]
     _residual(phi, b, gx, gy, r)
     residual = _max_abs(r)
     if residual <= limit:
         return 0, residual
-    z, q = np.empty_like(b), np.empty_like(b)
-    _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, r, z)
-    direction = np.zeros_like(phi)
-    direction[1:-1, 1:-1] = z
-    rz = _dot(r, z, 0)
+    q = np.empty_like(b)
+    _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin)
+    direction = z.copy()
+    rz = _dot(z, r, 1)
     for iteration in range(1, max_iterations + 1):
-        _apply(direction, gx, gy, q)
-        residual = _cg_update(phi, r, direction, q, rz / _dot(direction, q, 1))
+        curvature = _apply_dot(direction, gx, gy, q)
+        residual = _cg_update(phi, r, direction, q, rz / curvature)
         if residual <= limit:
             return iteration, residual
-        _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin, r, z)
-        rz_new = _dot(r, z, 0)
+        _precondition(gxs, gys, shifts, rhss, phis, works, factor, pin)
+        rz_new = _dot(z, r, 1)
         _new_direction(direction, z, rz_new / rz)
         rz = rz_new
     return max_iterations, residual
