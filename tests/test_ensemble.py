@@ -187,3 +187,16 @@ def test_penalised_body_moves_rigidly(shape):
     mismatch = np.abs(motion - [bu, bv, spin]) * [1.0, 1.0, radius]  # all as velocities
     assert mismatch.max() <= 2e-3 * scale
     assert abs(spin) > 0.2 and np.hypot(bu, bv) > 0.02  # it still moves: the fluid only slows it
+
+
+def test_solids_without_bodies_are_rasterised_once():
+    """Obstacles alone never move: every rasterisation is the same field, its room 1 - Cs;
+    with a body each is new."""
+    still = Simulation(Case.load("dam-break-obstacle", ["domain.cells=[16,16]", "output.fields=false"]), quiet=True)
+    solid = still.ensemble.rasterise()
+    assert solid is still.solid and still.ensemble.rasterise() is solid
+    np.testing.assert_array_equal(solid.room, 1.0 - solid.fraction)
+    assert solid.ident.max() == 1 and solid.obstacle.max() > 0.5
+    moving = Simulation(Case.load("disc-water-entry", ["domain.cells=[16,16]", "output.fields=false",
+                                                       "output.frames=false", "output.movie=false"]), quiet=True)
+    assert moving.ensemble.rasterise() is not moving.ensemble.rasterise()

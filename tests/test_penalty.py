@@ -29,6 +29,7 @@ from blockwave.bodies.penalty import (
     PenaltyViscosity,
     brinkman_coefficients,
     brinkman_force,
+    brinkman_torque,
     deformation,
     face_fractions,
     integrate_over_bodies,
@@ -354,6 +355,38 @@ def test_brinkman_force_of_a_uniform_velocity_is_lambda_u_sum_of_face_fractions(
         # min(χ_L, χ_R) <= mean: the touched faces hold less than the area (the cut cells'
         # outer halves are left out), but all of the interior (full cells).
         assert 0.8 * lam * 0.3 * area < F[0] < lam * 0.3 * area
+
+
+def test_brinkman_torque_is_the_sum_of_lever_arm_times_face_force():
+    rng = np.random.default_rng(5)
+    chi = obstacle_fraction(GRID, [solid_fraction(Disc(0.15), (0.4, 0.55), 0.0, GRID)])
+    rho_u = rng.uniform(1.0, 1000.0, (GRID.nx + 1, GRID.ny))
+    rho_v = rng.uniform(1.0, 1000.0, (GRID.nx, GRID.ny + 1))
+    lam_u, lam_v = brinkman_coefficients(GRID, chi, rho_u, rho_v, 1e-3)
+    u, v = rng.normal(size=lam_u.shape), rng.normal(size=lam_v.shape)
+    centre = (0.4, 0.55)
+    (_, yu), (xv, _) = GRID.u_points(), GRID.v_points()
+    expected = GRID.cell_area * (np.sum((xv - centre[0]) * lam_v * v) - np.sum((yu - centre[1]) * lam_u * u))
+    scale = GRID.cell_area * (np.sum(np.abs(lam_u * u)) + np.sum(np.abs(lam_v * v)))  # of the round-off
+    assert brinkman_torque(GRID, lam_u, lam_v, u, v, centre) == pytest.approx(expected, abs=1e-14 * scale)
+    # about a point d higher (or further right), the torque changes by d F_x (or -d F_y)
+    force = brinkman_force(GRID, lam_u, lam_v, u, v)
+    higher = brinkman_torque(GRID, lam_u, lam_v, u, v, (centre[0] + 0.1, centre[1] + 0.2))
+    assert higher == pytest.approx(expected + 0.2 * force[0] - 0.1 * force[1], abs=1e-14 * scale)
+
+
+def test_touch_coefficients_are_the_face_rule_times_density_over_dt_bit_for_bit():
+    rng = np.random.default_rng(12)
+    chi = rng.uniform(0.0, 1.0, (GRID.nx, GRID.ny)) * (rng.uniform(size=(GRID.nx, GRID.ny)) < 0.3)
+    rho_u = rng.uniform(1.0, 1000.0, (GRID.nx + 1, GRID.ny))
+    rho_v = rng.uniform(1.0, 1000.0, (GRID.nx, GRID.ny + 1))
+    chi_u = np.concatenate([chi[:1], np.minimum(chi[:-1], chi[1:]), chi[-1:]])
+    chi_v = np.concatenate([chi[:, :1], np.minimum(chi[:, :-1], chi[:, 1:]), chi[:, -1:]], axis=1)
+    lam_u, lam_v = brinkman_coefficients(GRID, chi, rho_u, rho_v, 0.003, 1e8)
+    np.testing.assert_array_equal(lam_u, 1e8 * chi_u * rho_u / 0.003)
+    np.testing.assert_array_equal(lam_v, 1e8 * chi_v * rho_v / 0.003)
+    with pytest.raises(ValueError):
+        brinkman_coefficients(GRID, chi, rho_u.T, rho_v, 0.003)
 
 
 def test_touch_rule_is_the_smaller_fraction_of_the_two_cells_and_the_cell_on_the_edge():

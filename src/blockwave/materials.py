@@ -107,7 +107,7 @@ def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=
     else:
         rho_c = _blend_solid(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
         rigid = _rigid_cells(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
-        if solid.owner is not None:
+        if solid.owner is not None and rigid.any():  # without rigid cells, none to part
             rigid = _bodies_apart(rigid, solid.owner, solid.obstacle)
         mu_c = _rigid_or_fluid_viscosity(water_fraction, solid.bodies, solid.obstacle, solid.mu_sum, rigid,
                                          air.viscosity, water.viscosity)
@@ -224,21 +224,36 @@ def corner_viscosity(cell, rigid):
     nx, ny = cell.shape
     out = np.empty((nx + 1, ny + 1))
     for i in range(nx + 1):
-        for j in range(ny + 1):
-            total = 0.0
-            fluid_total = 0.0
-            count = 0
-            fluid = 0
-            for a in range(i - 1, i + 1):
-                for b in range(j - 1, j + 1):
-                    if 0 <= a < nx and 0 <= b < ny:
-                        total += cell[a, b]
-                        count += 1
-                        if not rigid[a, b]:
-                            fluid_total += cell[a, b]
-                            fluid += 1
-            if fluid == count or 4 * (count - fluid) >= 3 * count:
-                out[i, j] = total / count
-            else:
-                out[i, j] = fluid_total / fluid * count / fluid
+        out[i, 0] = _corner_value(cell, rigid, i, 0)
+        out[i, ny] = _corner_value(cell, rigid, i, ny)
+    for j in range(1, ny):
+        out[0, j] = _corner_value(cell, rigid, 0, j)
+        out[nx, j] = _corner_value(cell, rigid, nx, j)
+    for i in range(1, nx):
+        for j in range(1, ny):
+            if rigid[i - 1, j - 1] | rigid[i - 1, j] | rigid[i, j - 1] | rigid[i, j]:
+                out[i, j] = _corner_value(cell, rigid, i, j)
+            else:  # four fluid cells, most corners: their mean, summed as _corner_value sums
+                out[i, j] = (cell[i - 1, j - 1] + cell[i - 1, j] + cell[i, j - 1] + cell[i, j]) / 4.0
     return out
+
+
+@njit(cache=True)
+def _corner_value(cell, rigid, i, j):
+    """The viscosity of corner (i, j) from the (up to four) cells that share it."""
+    nx, ny = cell.shape
+    total = 0.0
+    fluid_total = 0.0
+    count = 0
+    fluid = 0
+    for a in range(i - 1, i + 1):
+        for b in range(j - 1, j + 1):
+            if 0 <= a < nx and 0 <= b < ny:
+                total += cell[a, b]
+                count += 1
+                if not rigid[a, b]:
+                    fluid_total += cell[a, b]
+                    fluid += 1
+    if fluid == count or 4 * (count - fluid) >= 3 * count:
+        return total / count
+    return fluid_total / fluid * count / fluid

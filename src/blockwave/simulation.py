@@ -50,6 +50,7 @@ the checkpoint and end the run with ``status: "interrupted"``.
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -128,6 +129,7 @@ class Simulation:
         self.air = Phase(case.fluid_air.density, case.fluid_air.viscosity)
         self.water = Phase(case.fluid_water.density, case.fluid_water.viscosity)
         self.gravity = np.asarray(case.physics.gravity, dtype=float)
+        self.gravity_magnitude = float(np.linalg.norm(self.gravity))
         self.projection = case.solver.scheme == "projection"
         if self.projection:
             self.settings = ProjectionSettings(tolerance=case.solver.tolerance,
@@ -278,7 +280,7 @@ class Simulation:
         for speed, size in ((float(np.max(np.abs(state.u))), self.grid.dx), (float(np.max(np.abs(state.v))), self.grid.dy)):
             if speed > 0.0:
                 bounds.append(case_time.cfl * size / speed)
-        g = float(np.linalg.norm(self.gravity))
+        g = self.gravity_magnitude
         if g > 0.0:
             bounds.append(np.sqrt(case_time.cfl * h / g))
         return bounds
@@ -297,9 +299,8 @@ class Simulation:
         if self.contacts is not None:
             self.contacts.after_step(dt, self.state.t + dt)
         self.solid = self.ensemble.rasterise()
-        room = 1.0 - self.solid.fraction
         self.timings["bodies"] += time.perf_counter() - started
-        water = self._advect_water(result, solid, room, dt) if self.wet else self.state.water
+        water = self._advect_water(result, solid, self.solid.room, dt) if self.wet else self.state.water
         self._commit(result, water, dt)
         self.current_materials = self.materials(water, self.solid)
         return StepReport(dt, result.iterations, result.max_div, result.converged)
@@ -311,7 +312,7 @@ class Simulation:
         for sub_step in range(sub_steps):  # the sweep order alternates from the step's parity
             water = advect(water, result.u, result.v, dt / sub_steps, self.grid, self.boundary.kinds,
                            self.state.step + sub_step,
-                           capacity=1.0 - solid.fraction,  # the room the fluxes saw: the solids at tⁿ
+                           capacity=solid.room,  # the room the fluxes saw: the solids at tⁿ
                            boundary_inflow=self.water_inflow)
         water, moved = redistribute_excess(water, room, self.grid)
         self.moved_water += moved
@@ -329,14 +330,11 @@ class Simulation:
         force_v = materials.rho_v * self.gravity[1]
         if drive is not None:
             force_u, force_v = force_u + drive[0], force_v + drive[1]
-        penalty = None
-        if brinkman:
-            penalty = self.grid.pack(sum(lam_u for lam_u, _ in brinkman), sum(lam_v for _, lam_v in brinkman))
         state = self.state
         result = (projection_step if self.projection else al_step)(
             self.grid, self.boundary, state.u, state.v, state.p,
             materials.rho_u, materials.rho_v, materials.mu_c, materials.mu_corner,
-            force_u, force_v, dt, self.settings, penalty=penalty,
+            force_u, force_v, dt, self.settings, penalty=self._penalty(brinkman),
         )
         if self.projection and self.ensemble.count:
             result = impose_rigid_motion(self.grid, self.boundary, result, self.solid.footprints, self.ensemble.state.X,
@@ -345,6 +343,14 @@ class Simulation:
         self.timings["factorisation"] += result.t_factor
         self.timings["iterations"] += result.t_iterations
         return result
+
+    def _penalty(self, brinkman) -> np.ndarray | None:
+        """The obstacles' Brinkman coefficients summed face by face, packed as the velocity
+        unknowns; None without obstacles."""
+        if not brinkman:
+            return None
+        lam_u, lam_v = (functools.reduce(np.add, faces) for faces in zip(*brinkman))
+        return self.grid.pack(lam_u, lam_v)
 
     def _commit(self, result, water: np.ndarray, dt: float) -> None:
         state = self.state
@@ -359,14 +365,19 @@ class Simulation:
 
     def _check_velocity(self, u: np.ndarray, v: np.ndarray) -> None:
         for name, component in (("u", u), ("v", v)):
-            worst = np.unravel_index(np.argmax(np.abs(np.nan_to_num(component, nan=np.inf))), component.shape)
-            value = component[worst]
-            if not np.isfinite(value) or abs(value) > self.speed_limit:
-                x, y = self._location(name, worst)
-                raise Divergence(
-                    f"|{name}| = {abs(value):.3e} m/s (limit {self.speed_limit:.3g}) at face {tuple(int(k) for k in worst)}"
-                    f" (x = {x:.4g} m, y = {y:.4g} m), t = {self.state.t:.6g} s, step {self.state.step + 1}"
-                )
+            if not np.max(np.abs(component)) <= self.speed_limit:  # a NaN fails it too
+                self._diverged(name, component)
+
+    def _diverged(self, name: str, component: np.ndarray) -> None:
+        """Raise the Divergence of the worst face of a velocity component: its first NaN,
+        else its first infinity, else its first largest |value|."""
+        worst = np.unravel_index(np.argmax(np.abs(np.nan_to_num(component, nan=np.inf))), component.shape)
+        value = component[worst]
+        x, y = self._location(name, worst)
+        raise Divergence(
+            f"|{name}| = {abs(value):.3e} m/s (limit {self.speed_limit:.3g}) at face {tuple(int(k) for k in worst)}"
+            f" (x = {x:.4g} m, y = {y:.4g} m), t = {self.state.t:.6g} s, step {self.state.step + 1}"
+        )
 
     def _location(self, name: str, index) -> tuple[float, float]:
         i, j = index

@@ -21,14 +21,17 @@ the solid reaches (Angot, Bruneau & Fabrie 1999; the face rule is in
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+from numba import njit
 
 from ..grid import Grid
 from .penalty import (
     PenaltyViscosity,
     brinkman_coefficients,
     brinkman_force,
+    brinkman_torque,
     deformation,
     momentum_balance_force,
     obstacle_fraction,
@@ -55,6 +58,11 @@ class SolidField:
     footprints: list[Footprint]  # moving bodies only, id k+1 at index k
     owner: np.ndarray | None = None  # (nx, ny) int32: id of the body with most of the cell, 0 none
 
+    @cached_property
+    def room(self) -> np.ndarray:
+        """(nx, ny) ``1 − fraction``: the room the solids leave for water."""
+        return 1.0 - self.fraction
+
 
 def _owners(shape: tuple[int, int], footprints: list[Footprint]) -> np.ndarray:
     """The id (k + 1) of the body holding the largest fraction of each cell, 0 where none
@@ -62,11 +70,19 @@ def _owners(shape: tuple[int, int], footprints: list[Footprint]) -> np.ndarray:
     owner = np.zeros(shape, dtype=np.int32)
     best = np.zeros(shape)
     for k, fp in enumerate(footprints):
-        window = (slice(fp.i0, fp.i0 + fp.values.shape[0]), slice(fp.j0, fp.j0 + fp.values.shape[1]))
-        larger = fp.values > best[window]
-        owner[window] = np.where(larger, k + 1, owner[window])
-        best[window] = np.maximum(best[window], fp.values)
+        _claim_larger(owner, best, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, k + 1)
     return owner
+
+
+@njit(cache=True)
+def _claim_larger(owner, best, values, i0, j0, body_id):
+    """Give ``body_id`` the cells of its window (``values`` from cell (i0, j0)) where it
+    holds more than the largest fraction so far (``best``, updated)."""
+    for a in range(values.shape[0]):
+        for b in range(values.shape[1]):
+            if values[a, b] > best[i0 + a, j0 + b]:
+                owner[i0 + a, j0 + b] = body_id
+                best[i0 + a, j0 + b] = values[a, b]
 
 
 def _shape_of(entry) -> tuple[Disc | Polygon, np.ndarray]:
@@ -120,12 +136,17 @@ class Ensemble:
         obstacles = [Placement(*_shape_of(entry), entry.angle) for entry in case.obstacle]
         self.obstacle_count = len(obstacles)
         self.obstacle_centres = np.array([placement.center for placement in obstacles], dtype=float).reshape(-1, 2)
+        no_ident = np.zeros((grid.nx, grid.ny), dtype=np.int32)
         if obstacles:
-            _, self._obstacle_ident, prints = rasterise(obstacles, grid)
+            _, obstacle_ident, prints = rasterise(obstacles, grid)
         else:
-            self._obstacle_ident, prints = np.zeros((grid.nx, grid.ny), dtype=np.int32), []
+            obstacle_ident, prints = no_ident, []
         self._obstacle_fractions = [obstacle_fraction(grid, [footprint]) for footprint in prints]
         self._obstacle_fraction = obstacle_fraction(grid, prints)
+        self._obstacle_cells = obstacle_ident > 0
+        self._obstacle_ids = (obstacle_ident + self.count).astype(np.int32)  # after the bodies' ids
+        # nothing moves in a case without bodies: its solids are rasterised once
+        self._fixed_solids = None if self.count else self._solid_field(no_ident, [])
         self.last_force = np.zeros((self.count + self.obstacle_count, 2))
         self.last_torque = np.zeros(self.count + self.obstacle_count)
         self.last_deformation = np.zeros(self.count)
@@ -161,13 +182,17 @@ class Ensemble:
         return [Placement(shape, self.state.X[k], float(self.state.angle[k])) for k, shape in enumerate(self.shapes)]
 
     def rasterise(self) -> SolidField:
-        grid = self.grid
-        if self.count:
-            _, ident, footprints = rasterise(self.placements(), grid)
-        else:
-            ident, footprints = np.zeros((grid.nx, grid.ny), dtype=np.int32), []
-        cs, rho_sum, mu_sum = solid_properties(grid, footprints, self.density, self.penalty.viscosity)
-        ident = np.where(self._obstacle_ident > 0, self._obstacle_ident + self.count, ident).astype(np.int32)
+        """The bodies at their current poses and the obstacles (without bodies, the same
+        field every call: its arrays are shared, read them only)."""
+        if not self.count:
+            return self._fixed_solids
+        _, ident, footprints = rasterise(self.placements(), self.grid)
+        return self._solid_field(ident, footprints)
+
+    def _solid_field(self, body_ident: np.ndarray, footprints: list[Footprint]) -> SolidField:
+        """The bodies' ``footprints`` and identification array combined with the obstacles."""
+        cs, rho_sum, mu_sum = solid_properties(self.grid, footprints, self.density, self.penalty.viscosity)
+        ident = np.where(self._obstacle_cells, self._obstacle_ids, body_ident)
         fraction = np.minimum(cs + self._obstacle_fraction, 1.0)
         return SolidField(fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints,
                           _owners(cs.shape, footprints))
@@ -178,14 +203,10 @@ class Ensemble:
 
     def _obstacle_loads(self, brinkman, u: np.ndarray, v: np.ndarray) -> None:
         """Force Σ λ u dV and torque Σ r × λ u dV about each obstacle's centroid."""
-        xu, yu = self.grid.u_points()
-        xv, yv = self.grid.v_points()
-        area = self.grid.cell_area
         for k, (lam_u, lam_v) in enumerate(brinkman):
-            cx, cy = self.obstacle_centres[k]
             row = self.count + k
             self.last_force[row] = brinkman_force(self.grid, lam_u, lam_v, u, v)
-            self.last_torque[row] = area * (np.sum((xv - cx) * lam_v * v) - np.sum((yu - cy) * lam_u * u))
+            self.last_torque[row] = brinkman_torque(self.grid, lam_u, lam_v, u, v, self.obstacle_centres[k])
 
     def advance(self, solid: SolidField, u: np.ndarray, v: np.ndarray, dt: float, gravity: np.ndarray,
                 brinkman: list[tuple[np.ndarray, np.ndarray]], applied=None, *, rigid: np.ndarray) -> None:

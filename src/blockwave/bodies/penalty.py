@@ -96,8 +96,9 @@ shapes.Footprint` (exact solid fractions ``φ_k`` on a window of cells) and its 
    (:func:`integrate_over_bodies`). For a fixed obstacle held by a Brinkman term
    ``λ χ (u − 0)`` in the momentum equation (Angot, Bruneau & Fabrie 1999, Numer. Math. 81,
    497-520) the force of the fluid on the obstacle is the integral of that term,
-   ``F = Σ_f λ_f u_f dV`` over the faces (:func:`brinkman_force`), with the velocities of
-   the implicit solve in which λ was used.
+   ``F = Σ_f λ_f u_f dV`` over the faces (:func:`brinkman_force`; its torque
+   ``Σ_f r × λ_f u_f dV``: :func:`brinkman_torque`), with the velocities of the implicit
+   solve in which λ was used.
 
 6. Brinkman coefficients: ``λ_f = strength χ_f ρ_f / dt`` per face, with the face fraction
    χ_f = min of the two cells' by default, so that a face is closed only where the solid
@@ -139,6 +140,7 @@ __all__ = [
     "momentum_balance_force",
     "brinkman_coefficients",
     "brinkman_force",
+    "brinkman_torque",
 ]
 
 log = logging.getLogger(__name__)
@@ -362,6 +364,12 @@ def _weighted_sum(coefficient, velocity, dv):
 # ----------------------------------------------------------------------------- 1. rigid motion
 
 
+def _per_body(values, n: int) -> np.ndarray:
+    """``values`` (a scalar or (n,)) as float64 (n,), broadcast only where it must be."""
+    values = np.asarray(values, dtype=np.float64)
+    return values if values.shape == (n,) else np.broadcast_to(values, (n,))
+
+
 def _as_centres(centres, n: int) -> np.ndarray:
     X = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
     if X.shape[0] != n:
@@ -423,11 +431,10 @@ def deformation(
     ``U``, ``ω`` are the bodies' rigid motion (:func:`rigid_motion`), ``radius`` their
     bounding radii."""
     n = len(footprints)
-    R = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,))
+    R = _per_body(radius, n)
     U = np.asarray(U, dtype=np.float64).reshape(n, 2)
-    omega = np.broadcast_to(np.asarray(omega, dtype=np.float64), (n,))
-    floor = np.sqrt(gravity * R) if velocity_floor is None else np.broadcast_to(
-        np.asarray(velocity_floor, dtype=np.float64), (n,))
+    omega = _per_body(omega, n)
+    floor = np.sqrt(gravity * R) if velocity_floor is None else _per_body(velocity_floor, n)
     D = np.zeros(n)
     for k, fp in enumerate(footprints):
         normal, cells, shear, corners = _window_strain(u, v, np.ascontiguousarray(fp.values, dtype=np.float64),
@@ -493,8 +500,7 @@ class PenaltyViscosity:
         if self.mu_max is None:
             self.mu_max = 1e10 * self.mu_ref
         start = 1e3 * self.mu_ref if self.mu_start is None else self.mu_start
-        self.viscosity = np.minimum(
-            np.broadcast_to(np.asarray(start, dtype=np.float64), (self.n_bodies,)).copy(), self.mu_max)
+        self.viscosity = np.minimum(_per_body(start, self.n_bodies).copy(), self.mu_max)
         self.steps = np.zeros(self.n_bodies, dtype=np.int64)
         self.capped = np.zeros(self.n_bodies, dtype=bool)  # warned once that mu_max is not enough
 
@@ -518,7 +524,7 @@ class PenaltyViscosity:
 
     def update_all(self, relative_deformation) -> np.ndarray:
         """:meth:`update` for every body, deformations (n,)."""
-        d = np.broadcast_to(np.asarray(relative_deformation, dtype=np.float64), (self.n_bodies,))
+        d = _per_body(relative_deformation, self.n_bodies)
         for k in range(self.n_bodies):
             self.update(k, d[k])
         return self.viscosity
@@ -543,11 +549,11 @@ def solid_properties(
     """Cell arrays (nx, ny): ``Cs = Σ φ_k``, ``Σ φ_k ρ_k`` and ``Σ φ_k μ_k`` (scaled by
     ``1 / Σ φ_k`` where bodies overlap, so that ``Cs <= 1``)."""
     n = len(footprints)
-    rho_k = np.broadcast_to(np.asarray(densities, dtype=np.float64), (n,))
-    mu_k = np.broadcast_to(np.asarray(viscosities, dtype=np.float64), (n,))
+    rho_k = _per_body(densities, n)
+    mu_k = _per_body(viscosities, n)
     cs = np.zeros((grid.nx, grid.ny))
-    rho = np.zeros_like(cs)
-    mu = np.zeros_like(cs)
+    rho = np.zeros((grid.nx, grid.ny))
+    mu = np.zeros((grid.nx, grid.ny))
     for k, fp in enumerate(footprints):
         _accumulate(cs, rho, mu, np.ascontiguousarray(fp.values, dtype=np.float64),
                     fp.i0, fp.j0, rho_k[k], mu_k[k])
@@ -619,11 +625,11 @@ def momentum_balance_force(
     """
     m = np.atleast_1d(np.asarray(mass, dtype=np.float64))
     n = m.shape[0]
-    I = np.broadcast_to(np.asarray(inertia, dtype=np.float64), (n,))
+    I = _per_body(inertia, n)
     dV = np.asarray(V_new, dtype=np.float64).reshape(n, 2) - np.asarray(V_old, dtype=np.float64).reshape(n, 2)
-    dw = np.broadcast_to(np.asarray(omega_new, dtype=np.float64) - np.asarray(omega_old, dtype=np.float64), (n,))
+    dw = _per_body(np.asarray(omega_new, dtype=np.float64) - np.asarray(omega_old, dtype=np.float64), n)
     B = np.zeros((n, 2)) if applied_force is None else np.asarray(applied_force, dtype=np.float64).reshape(n, 2)
-    TB = np.zeros(n) if applied_torque is None else np.broadcast_to(np.asarray(applied_torque, dtype=np.float64), (n,))
+    TB = np.zeros(n) if applied_torque is None else _per_body(applied_torque, n)
     g = np.asarray(gravity, dtype=np.float64).reshape(2)
     force = m[:, None] * dV / dt - m[:, None] * g[None, :] - B
     torque = I * dw / dt - TB
@@ -699,19 +705,35 @@ def brinkman_coefficients(
     """
     if obstacle_fraction.shape != (grid.nx, grid.ny):
         raise ValueError(f"obstacle fraction must be {(grid.nx, grid.ny)}, got {obstacle_fraction.shape}")
+    if np.shape(rho_u) != (grid.nx + 1, grid.ny) or np.shape(rho_v) != (grid.nx, grid.ny + 1):
+        raise ValueError(f"face densities must be {(grid.nx + 1, grid.ny)} and {(grid.nx, grid.ny + 1)},"
+                         f" got {np.shape(rho_u)} and {np.shape(rho_v)}")
+    if faces == "touch":  # one pass, no temporaries: the ensemble calls it every step
+        return _touch_coefficients(np.ascontiguousarray(obstacle_fraction, dtype=np.float64),
+                                   np.ascontiguousarray(rho_u, dtype=np.float64),
+                                   np.ascontiguousarray(rho_v, dtype=np.float64), float(strength), float(dt))
     if faces == "mean":
         chi_u, chi_v = face_fractions(obstacle_fraction)
-    elif faces == "touch":
-        chi = np.asarray(obstacle_fraction, dtype=np.float64)
-        chi_u = np.empty((grid.nx + 1, grid.ny))
-        chi_u[1:-1] = np.minimum(chi[:-1, :], chi[1:, :])
-        chi_u[0], chi_u[-1] = chi[0, :], chi[-1, :]
-        chi_v = np.empty((grid.nx, grid.ny + 1))
-        chi_v[:, 1:-1] = np.minimum(chi[:, :-1], chi[:, 1:])
-        chi_v[:, 0], chi_v[:, -1] = chi[:, 0], chi[:, -1]
-    else:
-        raise ValueError(f"faces must be 'touch' or 'mean', got {faces!r}")
-    return strength * chi_u * rho_u / dt, strength * chi_v * rho_v / dt
+        return strength * chi_u * rho_u / dt, strength * chi_v * rho_v / dt
+    raise ValueError(f"faces must be 'touch' or 'mean', got {faces!r}")
+
+
+@njit(cache=True)
+def _touch_coefficients(chi, rho_u, rho_v, strength, dt):
+    """``strength χ_f ρ_f / dt`` on x and y faces, ``χ_f`` the smaller fraction of the
+    face's two cells, the one cell's on a domain face (the "touch" rule)."""
+    nx, ny = chi.shape
+    lam_u = np.empty((nx + 1, ny))
+    for i in range(nx + 1):
+        for j in range(ny):
+            chi_f = chi[0, j] if i == 0 else chi[nx - 1, j] if i == nx else min(chi[i - 1, j], chi[i, j])
+            lam_u[i, j] = strength * chi_f * rho_u[i, j] / dt
+    lam_v = np.empty((nx, ny + 1))
+    for i in range(nx):
+        for j in range(ny + 1):
+            chi_f = chi[i, 0] if j == 0 else chi[i, ny - 1] if j == ny else min(chi[i, j - 1], chi[i, j])
+            lam_v[i, j] = strength * chi_f * rho_v[i, j] / dt
+    return lam_u, lam_v
 
 
 def brinkman_force(
@@ -726,3 +748,30 @@ def brinkman_force(
         _weighted_sum(np.ascontiguousarray(lam_u, dtype=np.float64), np.ascontiguousarray(u, dtype=np.float64), dv),
         _weighted_sum(np.ascontiguousarray(lam_v, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64), dv),
     ])
+
+
+def brinkman_torque(
+    grid: Grid, lam_u: np.ndarray, lam_v: np.ndarray, u: np.ndarray, v: np.ndarray, centre
+) -> float:
+    """Torque about ``centre`` (2,) of the force of :func:`brinkman_force`, N m per unit depth:
+    ``T = Σ_f r × λ_f u_f dV``, the lever arm ``x_f − c_x`` of a y face and ``−(y_f − c_y)``
+    of an x face."""
+    cx, cy = centre
+    lam_u, lam_v, u, v = (np.ascontiguousarray(a, dtype=np.float64) for a in (lam_u, lam_v, u, v))
+    return grid.cell_area * _brinkman_moment(lam_u, lam_v, u, v, grid.dx, grid.dy, float(cx), float(cy))
+
+
+@njit(cache=True)
+def _brinkman_moment(lam_u, lam_v, u, v, dx, dy, cx, cy):
+    """``Σ (x − c_x) λ_v v − Σ (y − c_y) λ_u u`` over the y faces and the x faces."""
+    nx, ny = lam_v.shape[0], lam_u.shape[1]
+    about_u = 0.0
+    for i in range(nx + 1):
+        for j in range(ny):
+            about_u += ((j + 0.5) * dy - cy) * lam_u[i, j] * u[i, j]
+    about_v = 0.0
+    for i in range(nx):
+        arm = (i + 0.5) * dx - cx
+        for j in range(ny + 1):
+            about_v += arm * lam_v[i, j] * v[i, j]
+    return about_v - about_u
