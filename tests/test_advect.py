@@ -99,6 +99,32 @@ def test_sweep_order_alternates():
     assert np.abs(even - advect(C, u, v, dt, grid, [NO_SLIP] * 4, 1)).max() > 1e-6
 
 
+@pytest.mark.parametrize("sides", [(False, False, False, False), (True, True, False, False),
+                                   (True, True, True, False), (False, True, False, True)])
+def test_row_and_line_sweeps_give_the_same_numbers(sides):
+    """The x sweep's loop (row by row) and the y sweep's (line by line) are two memory
+    orders of one update: on the same arrays, in either layout, the same bits, with F
+    aliasing C (no solids) or not."""
+    from blockwave.vof.advect import _frozen_indicator, _sweep_lines, _sweep_rows
+    from blockwave.vof.plic import fill_lines
+
+    rng = np.random.default_rng(3)
+    C = np.clip(rng.uniform(-0.3, 1.3, (11, 7)), 0.0, 1.0)
+    uf = rng.uniform(-0.4, 0.4, (12, 7))
+    lines = [np.empty_like(C) for _ in range(3)]
+    fill_lines(C, 1.0, 1.0, *lines, True)
+    cc = _frozen_indicator(C, None)
+    for layout in (np.ascontiguousarray, np.asfortranarray):
+        args = [layout(a) for a in (C, *lines, uf, cc)]
+        results = []
+        for sweep, aliased in ((_sweep_rows, True), (_sweep_lines, True), (_sweep_rows, False), (_sweep_lines, False)):
+            c, edge = args[0].copy(order="A"), np.empty((2, 7))
+            sweep(c, c if aliased else args[0], *args[1:4], args[4], args[5], 1.0, 1.0, 1.0, *sides, edge)
+            results.append((c, edge))
+        for c, edge in results[1:]:
+            assert np.array_equal(c, results[0][0]) and np.array_equal(edge, results[0][1])
+
+
 def test_open_sides_let_water_out_and_air_in_inflow_sides_let_water_in():
     """Uniform flow to the right. An inflow left side brings in the fraction of its interior cell,
     an open left side (the atmosphere) only air; the open right side lets the donor cells' water

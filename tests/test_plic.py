@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from blockwave.vof.plic import area_fraction, cut_area, line_alpha, myc_normal, reconstruct
+from blockwave.vof.plic import (_unit_alpha, _unit_normal, area_fraction, cut_area, fill_lines, line_alpha,
+                                myc_normal, reconstruct)
 
 
 def clipped_area(mx, my, alpha, x0, y0, w, h):
@@ -145,9 +146,24 @@ def test_reconstruct_full_and_empty_cells_hold_their_fraction():
             assert area_fraction(mx[i, j], my[i, j], alpha[i, j], 0.5, 0.25) == C[i, j]
 
 
-def test_reconstruct_leaves_the_thread_count_alone():
-    import numba
+def test_mixed_only_lines_are_those_of_reconstruct():
+    """fill_lines(mixed_only=True), the advection's, gives the cells with 0 < C < 1 the lines
+    of reconstruct to the bit and leaves the others as they were."""
+    rng = np.random.default_rng(5)
+    C = np.clip(rng.uniform(-0.5, 1.5, (9, 7)), 0.0, 1.0)
+    lines = reconstruct(C, 0.5, 0.25)
+    partial = [np.full_like(C, np.nan) for _ in range(3)]
+    fill_lines(C, 0.5, 0.25, *partial, True)
+    mixed = (C > 0.0) & (C < 1.0)
+    for full, part in zip(lines, partial):
+        assert np.array_equal(full[mixed], part[mixed]) and np.all(np.isnan(part[~mixed]))
 
-    before = numba.get_num_threads()
-    reconstruct(np.full((4, 4), 0.5), 1.0, 1.0)
-    assert numba.get_num_threads() == before
+
+@settings(max_examples=300, deadline=None)
+@given(angles, st.sampled_from([0.0, 1.0]), sizes, sizes)
+def test_line_alpha_of_full_and_empty_cells_skips_no_bits(theta, c, w, h):
+    """line_alpha's shortcut for C = 0 and 1 gives what the general inverse gives there."""
+    mx, my = math.cos(theta), math.sin(theta)
+    n1, n2, s = _unit_normal(mx, my, w, h)
+    general = _unit_alpha(n1, n2, c) * s + min(mx, 0.0) * w + min(my, 0.0) * h
+    assert line_alpha(mx, my, c, w, h) == general

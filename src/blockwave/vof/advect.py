@@ -9,7 +9,8 @@ and a sweep along y likewise with v, dy. ``Phi`` is the water volume that crosse
 face in the step, divided by the cell volume: the part of the upwind (donor) cell
 within ``|u| dt`` of the face that lies on the water side of the donor's PLIC line
 (:mod:`blockwave.vof.plic`), signed with u. The line is rebuilt from the current C
-before each sweep.
+before each sweep, in the mixed cells (0 < C < 1) only: a full or empty donor gives
+``C |u| dt dy`` without one.
 
 The last term is the correction of Weymouth & Yue (2010, JCP 229, 2853-2865): one
 sweep alone sees a compressible flow, so each sweep adds back ``C du/dx dt`` with C
@@ -58,14 +59,26 @@ effective CFL number is ``|u| dt / (kappa dx)``, and a moving body changes kappa
 the step); the overshoot is put back by :func:`blockwave.vof.capacity.redistribute_excess`,
 which the caller applies with the capacity of the body's new position. Pass the capacity of
 the start of the step (the geometry the reconstruction is made on) to :func:`advect`.
+
+Cost. One compiled call (:func:`_advect`) makes both sweeps, serially. A sweep takes each
+face's flux and updates the cell behind it in one pass, in the memory order of its arrays
+(:func:`_sweep_rows` for x, :func:`_sweep_lines` for the transposed y), and the kernels it
+calls per face take scalars: a Numba call with array arguments pays reference counting every
+time (which had made the former two-pass ``parallel=True`` kernels, run on one thread, look
+faster than serial ones). Measured on the 2-core test machine, medians of interleaved
+repeats, ms per call, against the former code (on two threads in brackets): states of an
+88^2 dam break past an obstacle (projection scheme) 0.18 against 0.76; a wavy surface with a
+drop in a smooth vortex, with a cut-cell patch: 88^2 0.14 against 0.75 (0.62), 256x128 0.76
+against 3.6 (3.4), 512x256 3.9 against 17 (12). The new y sweep on two threads took 6-8 ms
+at every one of these sizes (thread wake-up on shared cores): the kernels stay serial.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..grid import BOTTOM, INFLOW, LEFT, OPEN, RIGHT, TOP, Grid
-from .plic import cut_area, kernel_threads, reconstruct
+from .plic import cut_area, fill_lines
 
 CFL_MAX = 0.5
 KAPPA_FLOOR = 0.5  # reconstruction fraction F = C / max(capacity, KAPPA_FLOOR), see the docstring
@@ -83,43 +96,126 @@ def water_volume(C: np.ndarray, grid: Grid) -> float:
 
 
 @njit(cache=True)
-def _face_flux(C, mx, my, alpha, f, j, uf, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi):
-    """Signed water volume / (dx dy) through face f (between cells f - 1 and f) of row j;
-    ``open_*``: water may leave through that side, ``feeds_*``: water may enter through it."""
-    n = C.shape[0]
+def _donor_flux(c, mx, my, alpha, uf, dt, dx, dy):
+    """Signed water volume / (dx dy) through a face with velocity uf from its upwind (donor)
+    cell of fraction c and PLIC line (mx, my, alpha): the cell's strip within |uf| dt of it."""
     w = abs(uf) * dt
-    donor = f - 1 if uf > 0.0 else f
-    if donor < 0 or donor >= n:  # fluid entering through the domain edge
-        feeds = feeds_lo if donor < 0 else feeds_hi
-        if not feeds:
-            return 0.0
-        return uf * dt / dx * C[min(max(donor, 0), n - 1), j]
-    if (f == 0 and not open_lo) or (f == n and not open_hi):
-        return 0.0
-    c = C[donor, j]
     if c <= 0.0 or c >= 1.0:
         volume = c * w * dy
     else:
         x0 = dx - w if uf > 0.0 else 0.0
-        volume = cut_area(mx[donor, j], my[donor, j], alpha[donor, j], x0, 0.0, w, dy)
-    return np.sign(uf) * volume / (dx * dy)
+        volume = cut_area(mx, my, alpha, x0, 0.0, w, dy)
+    # np.sign(uf) * volume to the bit (numba's sign of 0, -0 and NaN is uf): 20 % off a sweep
+    signed = volume if uf > 0.0 else -volume if uf < 0.0 else uf * volume
+    return signed / (dx * dy)
 
 
-@njit(cache=True, parallel=True)
-def _sweep(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi, flux):
-    """One sweep along axis 0 of the arrays, in place on C (see the module docstring).
+@njit(cache=True)
+def _edge_flux(c, mx, my, alpha, uf, leaving, dt, dx, dy, open_side, feeds):
+    """The same through a domain-edge face, of the cell inside (c and its line): ``leaving``,
+    uf points out of the domain; ``open_side``, water may leave through the face; ``feeds``,
+    water may enter (with the fraction c, spread over the strip)."""
+    if not leaving:
+        return uf * dt / dx * c if feeds else 0.0
+    if not open_side:
+        return 0.0
+    return _donor_flux(c, mx, my, alpha, uf, dt, dx, dy)
 
-    The fluxes are those of the fraction F and its PLIC line (mx, my, alpha); F is C itself
-    without solids (then read before any update) and the reconstruction fraction with them.
+
+@njit(cache=True)
+def _sweep_rows(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi, edge):
+    """One sweep along axis 0 of the arrays, in place on C (see the module docstring), row by
+    row: the memory order of C-ordered arrays (the x sweep).
+
+    The fluxes are those of the fraction F and its PLIC line (mx, my, alpha, needed in the
+    cells with 0 < F < 1 only); F may be C itself: the flux through a face is taken before
+    either of its cells is updated. ``edge[0]``, ``edge[1]``: the fluxes through faces 0 and n.
     """
     n, m = C.shape
-    for f in prange(n + 1):
+    inflow = np.empty(m)  # flux through the face below the current row, per column
+    for j in range(m):
+        u = uf[0, j]
+        inflow[j] = edge[0, j] = _edge_flux(F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy,
+                                            open_lo, feeds_lo)
+    for i in range(n - 1):
         for j in range(m):
-            flux[f, j] = _face_flux(F, mx, my, alpha, np.int64(f), j, uf[f, j], dt, dx, dy, open_lo, open_hi,
-                                    feeds_lo, feeds_hi)
-    for i in prange(n):
-        for j in range(m):
-            C[i, j] += flux[i, j] - flux[i + 1, j] + cc[i, j] * dt / dx * (uf[i + 1, j] - uf[i, j])
+            u = uf[i + 1, j]
+            d = i if u > 0.0 else i + 1
+            out = _donor_flux(F[d, j], mx[d, j], my[d, j], alpha[d, j], u, dt, dx, dy)
+            C[i, j] += inflow[j] - out + cc[i, j] * dt / dx * (u - uf[i, j])
+            inflow[j] = out
+    for j in range(m):
+        u = uf[n, j]
+        out = edge[1, j] = _edge_flux(F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx,
+                                      dy, open_hi, feeds_hi)
+        C[n - 1, j] += inflow[j] - out + cc[n - 1, j] * dt / dx * (u - uf[n - 1, j])
+
+
+@njit(cache=True)
+def _sweep_lines(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi, edge):
+    """:func:`_sweep_rows` line by line along axis 0: the memory order of the transposed
+    (Fortran-ordered) arrays of the y sweep. The same numbers."""
+    n, m = C.shape
+    for j in range(m):
+        u = uf[0, j]
+        inflow = edge[0, j] = _edge_flux(F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy,
+                                         open_lo, feeds_lo)
+        for i in range(n - 1):
+            u = uf[i + 1, j]
+            d = i if u > 0.0 else i + 1
+            out = _donor_flux(F[d, j], mx[d, j], my[d, j], alpha[d, j], u, dt, dx, dy)
+            C[i, j] += inflow - out + cc[i, j] * dt / dx * (u - uf[i, j])
+            inflow = out
+        u = uf[n, j]
+        out = edge[1, j] = _edge_flux(F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx,
+                                      dy, open_hi, feeds_hi)
+        C[n - 1, j] += inflow - out + cc[n - 1, j] * dt / dx * (u - uf[n - 1, j])
+
+
+@njit(cache=True)
+def _frozen_indicator(C, kappa):
+    """The Weymouth-Yue c_c (a boolean array): where C >= kappa / 2 and kappa > 0 (C >= 1/2
+    without kappa)."""
+    cc = np.empty(C.shape, dtype=np.bool_)
+    for i in range(C.shape[0]):
+        for j in range(C.shape[1]):
+            if kappa is None:
+                cc[i, j] = C[i, j] >= 0.5
+            else:
+                cc[i, j] = C[i, j] >= 0.5 * kappa[i, j] and kappa[i, j] > 0.0
+    return cc
+
+
+@njit(cache=True)
+def _fill_fraction(C, kappa, F):
+    """F = :func:`reconstruction_fraction` (C, kappa), in place."""
+    for i in range(C.shape[0]):
+        for j in range(C.shape[1]):
+            F[i, j] = C[i, j] / np.maximum(kappa[i, j], KAPPA_FLOOR)
+
+
+@njit(cache=True)
+def _sides(kinds, lo, hi):
+    """(open_lo, open_hi, feeds_lo, feeds_hi) of the two sides lo, hi from their kind codes."""
+    return (kinds[lo] == OPEN or kinds[lo] == INFLOW, kinds[hi] == OPEN or kinds[hi] == INFLOW,
+            kinds[lo] == INFLOW, kinds[hi] == INFLOW)
+
+
+@njit(cache=True)
+def _advect(c, kappa, u, v, dt, dx, dy, kinds, x_first, edge_x, edge_y):
+    """The two sweeps of one step, in place on c (kappa None: no solids, F is c itself)."""
+    cc = _frozen_indicator(c, kappa)
+    F = c if kappa is None else np.empty_like(c)
+    mx, my, alpha = np.empty_like(c), np.empty_like(c), np.empty_like(c)
+    left_right, bottom_top = _sides(kinds, LEFT, RIGHT), _sides(kinds, BOTTOM, TOP)
+    for sweep in range(2):
+        if kappa is not None:
+            _fill_fraction(c, kappa, F)
+        fill_lines(F, dx, dy, mx, my, alpha, True)
+        if (sweep == 0) == x_first:
+            _sweep_rows(c, F, mx, my, alpha, u, cc, dt, dx, dy, *left_right, edge_x)
+        else:  # the y sweep is the x sweep of the transposed problem
+            _sweep_lines(c.T, F.T, my.T, mx.T, alpha.T, v.T, cc.T, dt, dy, dx, *bottom_top, edge_y)
 
 
 def _check(C: np.ndarray, u: np.ndarray, v: np.ndarray, grid: Grid, kinds: np.ndarray) -> None:
@@ -175,31 +271,15 @@ def advect(
     v = np.ascontiguousarray(v, dtype=np.float64)
     kinds = np.asarray(boundary_kinds, dtype=np.int64)
     _check(C, u, v, grid, kinds)
-    kappa = None if capacity is None else _capacity(capacity, grid)
+    kappa = None if capacity is None else np.ascontiguousarray(_capacity(capacity, grid))
     cfl = max_cfl(u, v, dt, grid)
     if cfl > CFL_MAX * (1.0 + _CFL_SLACK):
         raise ValueError(f"face CFL number {cfl:.6g} exceeds {CFL_MAX} (geometric VOF bound); reduce dt")
-    is_open = (kinds == OPEN) | (kinds == INFLOW)
-    feeds = kinds == INFLOW
-    c = C.copy()
-    if kappa is None:
-        cc = (c >= 0.5).astype(np.float64)
-    else:
-        cc = ((c >= 0.5 * kappa) & (kappa > 0.0)).astype(np.float64)
-    flux_x = np.empty_like(u)
-    flux_y = np.empty_like(v)
-    order = ("x", "y") if step_index % 2 == 0 else ("y", "x")
-    with kernel_threads(c.size):
-        for axis in order:
-            F = c if kappa is None else reconstruction_fraction(c, kappa)
-            mx, my, alpha = reconstruct(F, grid.dx, grid.dy)
-            if axis == "x":
-                _sweep(c, F, mx, my, alpha, u, cc, dt, grid.dx, grid.dy,
-                       is_open[LEFT], is_open[RIGHT], feeds[LEFT], feeds[RIGHT], flux_x)
-            else:  # the y sweep is the x sweep of the transposed problem
-                _sweep(c.T, F.T, my.T, mx.T, alpha.T, v.T, cc.T, dt, grid.dy, grid.dx,
-                       is_open[BOTTOM], is_open[TOP], feeds[BOTTOM], feeds[TOP], flux_y.T)
+    c = np.array(C, order="C")
+    edge_x = np.empty((2, grid.ny))  # fluxes through the left and right sides, per row
+    edge_y = np.empty((2, grid.nx))  # through the bottom and top
+    _advect(c, kappa, u, v, float(dt), float(grid.dx), float(grid.dy), kinds, step_index % 2 == 0, edge_x, edge_y)
     if boundary_inflow is not None:
-        entered = np.sum(flux_x[0]) - np.sum(flux_x[-1]) + np.sum(flux_y[:, 0]) - np.sum(flux_y[:, -1])
-        boundary_inflow += entered * grid.cell_area
+        (left, right), (bottom, top) = edge_x.sum(axis=1), edge_y.sum(axis=1)
+        boundary_inflow += (left - right + bottom - top) * grid.cell_area
     return c

@@ -14,7 +14,7 @@ takes the rest), so ``sum C`` is unchanged up to the rounding of the updates (~1
 relative). Cells on the way between donors and receivers are not touched at all.
 
 Excess. Let ``e_a = max(C_a - kappa_a, 0)`` be the excess and ``r_b = max(kappa_b - C_b, 0)``
-the free room. Each scan (all steps O(cells)):
+the free room. Each scan:
 
 1. Clusters: the cells over capacity, grouped into 8-connected clusters (typically one per
    body overlap); cluster k pools its excess, ``E_k = sum_a e_a``.
@@ -38,6 +38,19 @@ Scans repeat while excess remains and some moves (at most ``MAX_SCANS``): a seco
 needed only where a cluster's rings ran out of room before another cluster's (it then reaches
 further), or to move the ulp a filled cell can end above kappa (``C + (kappa - C)``
 rounded). What finds no room stays in place (reported by :func:`excess_volume`).
+
+Cost. The search grows one ring at a time, each poured before the next is grown, and stops
+when no cluster that still has water to place has cells in the newest ring (it alone could
+take the next ring's room): the rings it leaves out would change nothing, so the numbers are
+those of growing the whole reachable region first, bit for bit. Only the first scan reads
+every cell (to find the donors); a later scan's donors are among the cells the previous one
+touched. A call thus costs a few passes over the cells plus the cells reached, typically the
+donors and one or two rings: round-off deficits and cut-cell overshoots find room next door.
+Measured on the 2-core test machine, 150 calls from an 88^2 dam break past an obstacle
+(projection scheme; deficits in 147 of them, excess in 124), medians of interleaved
+repeats: 0.06 ms per call, against 0.53 ms when each scan grew the whole region up to
+``max_radius`` before pouring. The whole region is still searched where a cluster finds no
+room (a deficit walled in by solid, an excess in a full domain).
 
 Direction. Room-proportional shares of the nearest room, along the shortest path through
 the fluid, rather than a body-normal direction: the body's cells have no room (kappa = 0)
@@ -69,164 +82,225 @@ MAX_SCANS = 64
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1))
 _NEIGHBOURS_8 = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
+# The kernels work on flat views of the (nx, ny) arrays: cell (i, j) is index i * ny + j.
+
 
 @njit(cache=True)
-def _clusters(C, kappa, label, dist, queue, pool, count):
+def _first_over(C, kappa):
+    """The first cell over capacity, C > kappa, or -1 if there is none."""
+    for a in range(C.size):
+        if C[a] > kappa[a]:
+            return a
+    return -1
+
+
+@njit(cache=True)
+def _over_capacity(C, kappa, cells, seeds):
+    """The cells over capacity among ``cells``, in place into seeds in flat order; returns how many."""
+    k = 0
+    for a in cells:
+        if C[a] > kappa[a]:
+            seeds[k] = a
+            k += 1
+    seeds[:k].sort()
+    return k
+
+
+@njit(cache=True)
+def _clusters(C, kappa, m, label, queue, seeds, pool, count):
     """Step 1: label the 8-connected clusters of cells over capacity, pool their excess.
-    Leaves the donors at the head of queue with dist 0; returns (clusters, donors)."""
-    n, m = C.shape
-    for i in range(n):
-        for j in range(m):
-            label[i, j] = -1
-            dist[i, j] = -1
+    ``seeds``: all the cells over capacity, in flat order (the clusters' numbering); label
+    must be -1 everywhere. Leaves the donors at the head of queue; returns (clusters, donors)."""
+    n = C.size // m
     clusters = 0
     tail = 0
-    for i in range(n):
-        for j in range(m):
-            if label[i, j] >= 0 or not C[i, j] > kappa[i, j]:
-                continue
-            pool[clusters] = 0.0
-            count[clusters] = 0
-            label[i, j] = clusters
-            head = tail
-            queue[tail] = i * m + j
-            tail += 1
-            while head < tail:
-                a = queue[head]
-                head += 1
-                p, q = a // m, a % m
-                dist[p, q] = 0
-                pool[clusters] += C[p, q] - kappa[p, q]
-                count[clusters] += 1
-                for di, dj in _NEIGHBOURS_8:
-                    k, l = p + di, q + dj
-                    if 0 <= k < n and 0 <= l < m and label[k, l] < 0 and C[k, l] > kappa[k, l]:
-                        label[k, l] = clusters
-                        queue[tail] = k * m + l
-                        tail += 1
-            clusters += 1
+    for start in seeds:
+        if label[start] >= 0:
+            continue
+        pool[clusters] = 0.0
+        count[clusters] = 0
+        label[start] = clusters
+        head = tail
+        queue[tail] = start
+        tail += 1
+        while head < tail:
+            a = queue[head]
+            head += 1
+            p, q = a // m, a % m
+            pool[clusters] += C[a] - kappa[a]
+            count[clusters] += 1
+            for di, dj in _NEIGHBOURS_8:
+                k, l = p + di, q + dj
+                b = k * m + l
+                if 0 <= k < n and 0 <= l < m and label[b] < 0 and C[b] > kappa[b]:
+                    label[b] = clusters
+                    queue[tail] = b
+                    tail += 1
+        clusters += 1
     return clusters, tail
 
 
 @njit(cache=True)
-def _grow(passable, max_radius, label, dist, queue, donors):
-    """Step 2: breadth-first search from all clusters at once through the fluid; each cell
-    reached gets its distance and nearest cluster. Returns the length of queue."""
-    n, m = label.shape
-    head = 0
-    tail = donors
-    while head < tail:
-        a = queue[head]
-        head += 1
+def _grow_ring(passable, m, label, queue, start, end, crossing_solid):
+    """Step 2, one ring: append the cells next to ring queue[start:end] not reached yet (the
+    next ring), each labelled with the cluster it was reached from; returns the new end.
+    A pure-solid cell is reached (it may be a donor) but crossed only in ring 0, as a donor."""
+    n = passable.size // m
+    tail = end
+    for r in range(start, end):
+        a = queue[r]
+        if not (crossing_solid or passable[a]):
+            continue
         i, j = a // m, a % m
-        d = dist[i, j]
-        if (d > 0 and not passable[i, j]) or d >= max_radius:
-            continue  # a pure-solid cell is reached (it may be a donor) but not crossed
         for di, dj in _NEIGHBOURS:
             k, l = i + di, j + dj
-            if 0 <= k < n and 0 <= l < m and dist[k, l] < 0:
-                dist[k, l] = d + 1
-                label[k, l] = label[i, j]
-                queue[tail] = k * m + l
+            b = k * m + l
+            if 0 <= k < n and 0 <= l < m and label[b] < 0:
+                label[b] = label[a]
+                queue[tail] = b
                 tail += 1
     return tail
 
 
 @njit(cache=True)
-def _scan(C, kappa, passable, max_radius, label, dist, queue, pool, count, work):
-    """One scan (module docstring, steps 1-4), in place on C; returns the volume placed."""
-    n, m = C.shape
-    clusters, donors = _clusters(C, kappa, label, dist, queue, pool, count)
-    if clusters == 0:
-        return 0.0
-    reached = _grow(passable, max_radius, label, dist, queue, donors)
-    remaining, placed, ring_room, ring_start = work[0], work[1], work[2], work[3]
-    ring_count = np.zeros(clusters, dtype=np.int64)
-    left = 0.0
-    for c in range(clusters):
-        remaining[c] = pool[c]
-        placed[c] = 0.0
+def _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring,
+               left):
+    """Step 3, one ring queue[start:end]: each cluster fills its cells of the ring to capacity
+    or, with too little left, in proportion to their room. Returns the volume still left and
+    how many clusters with some left have cells in the ring (only they can reach further).
+    in_ring must be False on entry, and is on return."""
+    for r in range(start, end):
+        a = queue[r]
+        room = kappa[a] - C[a]
+        if room > 0.0:
+            c = label[a]
+            if ring_count[c] == 0:
+                ring_start[c] = remaining[c]
+            ring_room[c] += room
+            ring_count[c] += 1
+    for r in range(start, end):
+        a = queue[r]
+        room = kappa[a] - C[a]
+        if room <= 0.0:
+            continue
+        c = label[a]
+        ring_count[c] -= 1
+        if remaining[c] <= 0.0:
+            continue
+        if ring_start[c] >= ring_room[c]:
+            t = room  # enough for the whole ring: fill to capacity
+        elif ring_count[c] > 0:
+            t = ring_start[c] * (room / ring_room[c])  # room-proportional
+        else:
+            t = remaining[c]  # the last cell of the ring takes the rest
+        t = min(t, remaining[c])
+        C[a] += t
+        remaining[c] -= t
+        placed[c] += t
+        left -= t
+    live = 0
+    for r in range(start, end):
+        c = label[queue[r]]
         ring_room[c] = 0.0
-        left += pool[c]
-    # step 3: pour, ring by ring (queue is in order of distance)
-    q = donors
-    while q < reached and left > 0.0:
-        d = dist[queue[q] // m, queue[q] % m]
-        end = q
-        while end < reached and dist[queue[end] // m, queue[end] % m] == d:
-            end += 1
-        for r in range(q, end):
-            i, j = queue[r] // m, queue[r] % m
-            room = kappa[i, j] - C[i, j]
-            if room > 0.0:
-                c = label[i, j]
-                if ring_count[c] == 0:
-                    ring_start[c] = remaining[c]
-                ring_room[c] += room
-                ring_count[c] += 1
-        for r in range(q, end):
-            i, j = queue[r] // m, queue[r] % m
-            room = kappa[i, j] - C[i, j]
-            if room <= 0.0:
-                continue
-            c = label[i, j]
-            ring_count[c] -= 1
-            if remaining[c] <= 0.0:
-                continue
-            if ring_start[c] >= ring_room[c]:
-                t = room  # enough for the whole ring: fill to capacity
-            elif ring_count[c] > 0:
-                t = ring_start[c] * (room / ring_room[c])  # room-proportional
-            else:
-                t = remaining[c]  # the last cell of the ring takes the rest
-            t = min(t, remaining[c])
-            C[i, j] += t
-            remaining[c] -= t
-            placed[c] += t
-            left -= t
-        for r in range(q, end):
-            c = label[queue[r] // m, queue[r] % m]
-            ring_room[c] = 0.0
-            ring_count[c] = 0
-        q = end
-    # step 4: the donors give what was placed, in proportion to their excess
-    given = ring_room  # reused, zero here
-    total = 0.0
+        ring_count[c] = 0
+        if remaining[c] > 0.0 and not in_ring[c]:
+            in_ring[c] = True
+            live += 1
+    for r in range(start, end):
+        in_ring[label[queue[r]]] = False
+    return left, live
+
+
+@njit(cache=True)
+def _give(C, kappa, label, queue, donors, pool, count, placed, given):
+    """Step 4: the donors give what their cluster placed, in proportion to their excess
+    (the last donor of a cluster gives the rest); given must be zero."""
     for r in range(donors):
-        i, j = queue[r] // m, queue[r] % m
-        c = label[i, j]
+        a = queue[r]
+        c = label[a]
         count[c] -= 1
         if placed[c] <= 0.0:
             continue
         if count[c] > 0:
-            g = placed[c] * ((C[i, j] - kappa[i, j]) / pool[c])
+            g = placed[c] * ((C[a] - kappa[a]) / pool[c])
         else:
             g = placed[c] - given[c]  # the last donor gives the rest: sums match
-        C[i, j] -= g
+        C[a] -= g
         given[c] += g
+
+
+@njit(cache=True)
+def _scan(C, kappa, passable, m, max_radius, label, queue, seeds, seeded, pool, count):
+    """One scan (module docstring, steps 1-4), in place on the flat C, from the cells over
+    capacity seeds[:seeded]. Returns the volume placed and the next scan's seeds in place (a
+    cell the scan has not touched was not over capacity and still is not). label is -1
+    everywhere on entry and on return."""
+    clusters, donors = _clusters(C, kappa, m, label, queue, seeds[:seeded], pool, count)
+    if clusters == 0:
+        return 0.0, 0
+    remaining = pool[:clusters].copy()
+    placed = np.zeros(clusters)
+    ring_room = np.zeros(clusters)
+    ring_start = np.empty(clusters)
+    ring_count = np.zeros(clusters, dtype=np.int64)
+    in_ring = np.zeros(clusters, dtype=np.bool_)
+    left = 0.0
+    for c in range(clusters):
+        left += pool[c]
+    live = clusters  # clusters with some left in the last ring: the next ring's only takers
+    start, end = 0, donors  # ring 0: the donors
+    for d in range(max_radius):
+        if not left > 0.0 or live == 0:
+            break
+        tail = _grow_ring(passable, m, label, queue, start, end, d == 0)
+        if tail == end:
+            break
+        start, end = end, tail
+        left, live = _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start,
+                                ring_count, in_ring, left)
+    _give(C, kappa, label, queue, donors, pool, count, placed, ring_room)  # ring_room: zero here
+    touched = queue[:end]
+    label[touched] = -1
+    total = 0.0
     for c in range(clusters):
         total += placed[c]
-        given[c] = 0.0
-    return total
+    return total, _over_capacity(C, kappa, touched, seeds)
 
 
 @njit(cache=True)
 def _spread(C, kappa, passable, max_radius, max_scans):
     """Scan until no excess over kappa is left or none moves; in place on C; returns the
     volume (fraction units) placed into cells with room."""
-    n, m = C.shape
-    label = np.empty((n, m), dtype=np.int64)
-    dist = np.empty((n, m), dtype=np.int64)
-    queue = np.empty(n * m, dtype=np.int64)
-    pool = np.empty(n * m)
-    count = np.empty(n * m, dtype=np.int64)
-    work = np.empty((4, n * m))
+    m = C.shape[1]
+    flat_C, flat_kappa, flat_passable = C.reshape(C.size), kappa.reshape(C.size), passable.reshape(C.size)
+    first = _first_over(flat_C, flat_kappa)
+    if first < 0:
+        return 0.0
+    label = np.full(C.size, -1, dtype=np.int64)
+    queue = np.arange(C.size)  # before the first scan: the cells to look at, all of them
+    seeds = np.empty(C.size, dtype=np.int64)
+    seeded = _over_capacity(flat_C, flat_kappa, queue[first:], seeds)
+    pool = np.empty(C.size)
+    count = np.empty(C.size, dtype=np.int64)
     moved = 0.0
     for _ in range(max_scans):
-        step = _scan(C, kappa, passable, max_radius, label, dist, queue, pool, count, work)
+        step, seeded = _scan(flat_C, flat_kappa, flat_passable, m, max_radius, label, queue, seeds, seeded, pool,
+                             count)
         moved += step
         if step <= 0.0:
             break
+    return moved
+
+
+@njit(cache=True)
+def _redistribute(C, kappa, max_radius, max_scans):
+    """The excess, then the deficits, in place on C; returns the volume of the excess placed."""
+    passable = kappa > 0.0
+    moved = _spread(C, kappa, passable, max_radius, max_scans)
+    if np.any(C < 0.0):  # the same problem for -C with capacity 0, through the same fluid cells
+        C *= -1.0
+        _spread(C, np.zeros_like(kappa), passable, max_radius, max_scans)
+        C *= -1.0
     return moved
 
 
@@ -261,12 +335,6 @@ def redistribute_excess(
         max_radius = max(grid.nx, grid.ny)
     if max_radius < 1:
         raise ValueError(f"max_radius must be at least 1, got {max_radius}")
-    c = np.ascontiguousarray(C).copy()
-    kappa = np.ascontiguousarray(kappa)
-    passable = kappa > 0.0
-    moved = _spread(c, kappa, passable, int(max_radius), MAX_SCANS)
-    if np.any(c < 0.0):
-        deficit = -c  # the same problem for -C with capacity 0, through the same fluid cells
-        _spread(deficit, np.zeros_like(kappa), passable, int(max_radius), MAX_SCANS)
-        c = -deficit
+    c = np.array(C, order="C")
+    moved = _redistribute(c, np.ascontiguousarray(kappa), int(max_radius), MAX_SCANS)
     return c, float(moved * grid.cell_area)

@@ -43,31 +43,18 @@ axis (the centred columns saturate for steep lines, where they under-estimate th
 slope). The centred-columns normal is exact for a straight line that stays within
 the three cells of each column. Cells beyond the domain edge repeat the edge cell
 (zero-gradient).
+
+Cost. :func:`fill_lines` builds the lines of all cells (:func:`reconstruct`) or of the mixed
+cells only (the advection reads no others), serially; a full or empty cell skips the
+divisions of the line constant (``a = C`` there, exactly). Measured on the 2-core test
+machine, :func:`reconstruct` of a wavy surface with a drop, medians of interleaved repeats,
+against the former kernel (``parallel=True`` run on one thread; two were slower): 88^2
+0.070 ms against 0.146, 256x128 0.44 against 0.77, 512x256 1.7 against 2.9.
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
-from numba import get_num_threads, njit, prange, set_num_threads
-
-# Kernels are compiled with parallel=True (faster than parallel=False even on one thread)
-# but run on one thread below this many cells. Measured on the 2-core test machine, best
-# of 5, ms per advection step, one thread / two threads / parallel=False: 128^2 1.4 / 7-9
-# / 2.8, 512^2 33 / 54-59 / 52, 1024^2 152 / 83-190 / 236. Two threads paid only at 1024^2,
-# and not reliably, so the switch sits above the measured range; retune it with more cores.
-PARALLEL_MIN_CELLS = 1 << 21
-
-
-@contextmanager
-def kernel_threads(cells: int):
-    """Run the kernels on all Numba threads for grids of PARALLEL_MIN_CELLS or more, else one."""
-    saved = get_num_threads()
-    set_num_threads(saved if cells >= PARALLEL_MIN_CELLS else 1)
-    try:
-        yield
-    finally:
-        set_num_threads(saved)
+from numba import njit
 
 
 @njit(cache=True)
@@ -114,8 +101,12 @@ def area_fraction(mx: float, my: float, alpha: float, w: float, h: float) -> flo
 @njit(cache=True)
 def line_alpha(mx: float, my: float, c: float, w: float, h: float) -> float:
     """Line constant alpha such that the box ``[0, w] x [0, h]`` holds the fraction c (m != 0)."""
-    n1, n2, s = _unit_normal(mx, my, w, h)
-    a = _unit_alpha(n1, n2, min(max(c, 0.0), 1.0))
+    c = min(max(c, 0.0), 1.0)
+    if c <= 0.0 or c >= 1.0:  # a = c exactly (what _unit_alpha gives), without its divisions
+        a, s = c, abs(mx) * w + abs(my) * h
+    else:
+        n1, n2, s = _unit_normal(mx, my, w, h)
+        a = _unit_alpha(n1, n2, c)
     return a * s + min(mx, 0.0) * w + min(my, 0.0) * h
 
 
@@ -128,17 +119,9 @@ def cut_area(mx: float, my: float, alpha: float, x0: float, y0: float, w: float,
 
 
 @njit(cache=True)
-def _at(C: np.ndarray, i: int, j: int) -> float:
-    """C[i, j] with indices clamped to the grid (zero-gradient beyond the edges)."""
-    return C[min(max(i, 0), C.shape[0] - 1), min(max(j, 0), C.shape[1] - 1)]
-
-
-@njit(cache=True)
-def myc_normal(C: np.ndarray, i: int, j: int, dx: float, dy: float) -> tuple[float, float]:
-    """MYC normal (|mx| + |my| = 1, pointing out of the water) of cell (i, j)."""
-    sw, w, nw = _at(C, i - 1, j - 1), _at(C, i - 1, j), _at(C, i - 1, j + 1)
-    s, n = _at(C, i, j - 1), _at(C, i, j + 1)
-    se, e, ne = _at(C, i + 1, j - 1), _at(C, i + 1, j), _at(C, i + 1, j + 1)
+def _block_normal(sw, w, nw, s, n, se, e, ne, dx, dy):
+    """MYC normal (|mx| + |my| = 1, pointing out of the water) from the 3x3 block around a
+    cell (module docstring): its eight neighbours, column i - 1, i, i + 1, each bottom up."""
     c_l, c_r = sw + w + nw, se + e + ne
     c_b, c_t = sw + s + se, nw + n + ne
     yx = (sw + 2.0 * w + nw - se - 2.0 * e - ne) / dx
@@ -159,15 +142,36 @@ def myc_normal(C: np.ndarray, i: int, j: int, dx: float, dy: float) -> tuple[flo
     return mx / norm, my / norm
 
 
-@njit(cache=True, parallel=True)
-def _reconstruct(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarray, alpha: np.ndarray) -> None:
-    """Fill mx, my, alpha of every cell (full and empty cells get their trivial line)."""
-    for i in prange(C.shape[0]):
-        for j in range(C.shape[1]):
-            nx_, ny_ = myc_normal(C, np.int64(i), j, dx, dy)
+@njit(cache=True)
+def myc_normal(C: np.ndarray, i: int, j: int, dx: float, dy: float) -> tuple[float, float]:
+    """MYC normal (|mx| + |my| = 1, pointing out of the water) of cell (i, j); cells beyond
+    the domain edge repeat the edge cell."""
+    n, m = C.shape
+    il, ir, jb, jt = max(i - 1, 0), min(i + 1, n - 1), max(j - 1, 0), min(j + 1, m - 1)
+    return _block_normal(C[il, jb], C[il, j], C[il, jt], C[i, jb], C[i, jt], C[ir, jb], C[ir, j], C[ir, jt], dx, dy)
+
+
+@njit(cache=True)
+def fill_lines(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarray, alpha: np.ndarray,
+               mixed_only: bool) -> None:
+    """Fill mx, my, alpha of every cell (full and empty cells get their trivial line), or with
+    ``mixed_only`` of the cells with 0 < C < 1 only, leaving the others as they are.
+
+    The block is gathered here rather than through :func:`myc_normal`: an array passed to a
+    kernel called per cell costs reference counting (1.5x the time of the whole loop)."""
+    n, m = C.shape
+    for i in range(n):
+        il, ir = max(i - 1, 0), min(i + 1, n - 1)
+        for j in range(m):
+            c = C[i, j]
+            if mixed_only and (c <= 0.0 or c >= 1.0):
+                continue
+            jb, jt = max(j - 1, 0), min(j + 1, m - 1)
+            nx_, ny_ = _block_normal(C[il, jb], C[il, j], C[il, jt], C[i, jb], C[i, jt], C[ir, jb], C[ir, j],
+                                     C[ir, jt], dx, dy)
             mx[i, j] = nx_
             my[i, j] = ny_
-            alpha[i, j] = line_alpha(nx_, ny_, C[i, j], dx, dy)
+            alpha[i, j] = line_alpha(nx_, ny_, c, dx, dy)
 
 
 def reconstruct(C: np.ndarray, dx: float, dy: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -180,6 +184,5 @@ def reconstruct(C: np.ndarray, dx: float, dy: float) -> tuple[np.ndarray, np.nda
     mx = np.empty_like(C)
     my = np.empty_like(C)
     alpha = np.empty_like(C)
-    with kernel_threads(C.size):
-        _reconstruct(C, float(dx), float(dy), mx, my, alpha)
+    fill_lines(C, float(dx), float(dy), mx, my, alpha, False)
     return mx, my, alpha
