@@ -37,6 +37,21 @@ tank, 1000:1, non-solenoidal start, tolerance 1e-10): K = 1e2: 11 iterations,
 along with Uzawa, fewer correction sweeps per step; K = 1e4 is the default.
 The pressure update uses ``r_p = r``, inside the range 0 < r_p < 2 r in which
 Uzawa on the augmented Lagrangian converges for uniform r (Fortin & Glowinski).
+
+Cost: per step the matrix (:class:`~blockwave.flow.operators.MomentumOperator`), the
+face fluxes of the deferred correction (:class:`~blockwave.flow.operators.ConvectionCorrection`)
+and the factorisation; per iteration one solve, the correction of the iterate, ``G p``,
+``D u`` and the pressure update, written into buffers kept for the step. Dam break with
+obstacle (its first 41 steps at CFL 0.9, dt <= 0.01 s, van Leer), stepped alternately
+with the former operators and PARDISO driving in one process, the same numbers bit for
+bit (u, v, p and the water after 41 steps):
+
+    grid   Uzawa its/step   al_step        assembly       factorisation   an iteration   a solve alone
+    48^2        18.7        17.4 (59.7)    1.2 (16.8)     5-6 (5-6)       0.58 (2.00)    0.47 (0.51)
+    88^2        14.5        53.2 (181)     3.5 (56.8)     21-22 (21-22)   2.02 (7.01)    1.66 (1.80)
+
+(ms; in parentheses the former code), so PARDISO's factorisation and solves are now 80-85 %
+of the step.
 """
 from __future__ import annotations
 
@@ -45,10 +60,11 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 
 from ..grid import Boundary, Grid
 from .linsolve import DEFAULT_BACKEND, LinearSolver, linear_solver
-from .operators import LIMITERS, MomentumOperator, convection_correction, divergence, pressure_gradient
+from .operators import LIMITERS, ConvectionCorrection, MomentumOperator, boundary_arrays, divergence, packed_gradient
 
 
 @dataclass
@@ -111,6 +127,17 @@ def _face_mean(on_u, on_v) -> np.ndarray:
     return 0.25 * (on_u[:-1, :] + on_u[1:, :] + on_v[:, :-1] + on_v[:, 1:])
 
 
+@njit(cache=True)
+def _uzawa_update(div, r, p):
+    """``p -= r div`` in place; returns ``max|div|`` (NaN if a divergence is NaN, as ``np.max``)."""
+    largest = 0.0
+    for i in range(p.shape[0]):
+        for j in range(p.shape[1]):
+            p[i, j] -= r[i, j] * div[i, j]
+            largest = np.maximum(largest, abs(div[i, j]))
+    return largest
+
+
 def al_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner,
             force_u, force_v, dt: float, settings: ALSettings | None = None, penalty=None) -> ALResult:
     """Advance (u, v, p) by one implicit step of length dt (see module docstring).
@@ -128,6 +155,8 @@ def al_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, m
     x_n = grid.pack(u_n, v_n)
     rho = grid.pack(rho_u, rho_v)
     fixed_rhs = boundary_rhs + np.where(operator.dirichlet, 0.0, rho * x_n / dt + grid.pack(force_u, force_v))
+    correction = ConvectionCorrection(grid, boundary, x_n, rho_u, rho_v, settings.limiter)
+    bc = boundary_arrays(grid, boundary)
     t_assembly = time.perf_counter() - start
 
     start = time.perf_counter()
@@ -137,14 +166,14 @@ def al_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, m
     start = time.perf_counter()
     p = np.array(p_n, dtype=np.float64)
     x = x_n
+    rhs, forcing, div = np.empty(x_n.size), np.empty(x_n.size), np.empty(p.shape)  # reused by every iteration
     converged = False
     for iteration in range(1, settings.max_iterations + 1):
-        rhs = fixed_rhs - grid.pack(*pressure_gradient(grid, boundary, p))
-        rhs += convection_correction(grid, boundary, x_n, x, rho_u, rho_v, settings.limiter)
+        forcing = np.subtract(fixed_rhs, packed_gradient(grid, bc, p, forcing), out=forcing)
+        rhs = correction(x, rhs)
+        rhs += forcing
         x = lu.solve(rhs, x)
-        div = divergence(grid, *grid.unpack(x))
-        p -= r * div
-        max_div = float(np.max(np.abs(div)))
+        max_div = _uzawa_update(divergence(grid, *grid.unpack(x), div), r, p)
         if max_div * dt <= settings.tolerance:
             converged = True
             break

@@ -19,7 +19,12 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
   libraries' threading runtimes share), so compare runs made in fresh processes.
   The matrix pattern is the same every step (the operator fixes the CSR slots), so the
   ordering and symbolic factorisation (phase 11) are done once and each step only
-  refactorises numerically (phase 22).
+  refactorises numerically (phase 22); a solve is phase 33 alone. MKL is called directly
+  with the 1-based int32 indices made once per pattern (pypardiso's ``_call_pardiso``
+  converted both index arrays on every call): a solve of the 48^2 dam break with obstacle
+  (4704 unknowns, 3.0e5 nonzeros in the factors) 0.47 ms against 0.51 ms, 88^2 (15664,
+  1.3e6) 1.66 against 1.80 ms; the same solutions bit for bit. Its one refinement step is
+  about 30 % of a solve (0.30 and 1.30 ms without it).
 * ``"superlu"``: sparse LU with partial pivoting (Li 2005, ACM TOMS 31, 302) through
   :func:`scipy.sparse.linalg.splu`, ordering ``MMD_AT_PLUS_A`` (minimum degree on
   A + A^T), diagonal pivot threshold 0.01 and SymmetricMode: the matrix is structurally
@@ -68,6 +73,7 @@ builds against SuiteSparse), so UMFPACK was not tried.
 """
 from __future__ import annotations
 
+import ctypes
 import os
 import weakref
 from typing import Callable, Protocol
@@ -161,16 +167,24 @@ class SuperLU:
 
 
 class Pardiso:
-    """MKL PARDISO; the symbolic analysis is kept while the CSR pattern stays the same."""
+    """MKL PARDISO; the symbolic analysis is kept while the CSR pattern stays the same.
+
+    MKL is called directly (the library and the handle of pypardiso's ``PyPardisoSolver``):
+    the 1-based int32 index arrays and the pointers that stay put are made once per pattern,
+    not converted again on every call as ``_call_pardiso`` does.
+    """
 
     def __init__(self):
         from pypardiso import PyPardisoSolver  # optional dependency (x86-64 only)
+        from pypardiso.pardiso_wrapper import PyPardisoError
 
         self._mkl = PyPardisoSolver(mtype=11)
+        self._error = PyPardisoError
         self._mkl.iparm[[0, 1, 7, 9, 10, 12]] = PARDISO_IPARM
         if "MKL_NUM_THREADS" not in os.environ:
             self._mkl.libmkl.MKL_Set_Num_Threads(1)
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
+        self._arguments: tuple | None = None
         self.factorizations = 0
         self.krylov_iterations = 0
         weakref.finalize(self, self._mkl.free_memory, True)
@@ -181,18 +195,39 @@ class Pardiso:
         indptr, indices = self._pattern
         return np.array_equal(indptr, matrix.indptr) and np.array_equal(indices, matrix.indices)
 
+    def _bind(self, matrix: csr_matrix) -> None:
+        """The arguments of every call on this pattern; the 1-based indices kept alive with them."""
+        mkl, int32 = self._mkl, ctypes.POINTER(ctypes.c_int32)
+        ia, ja = matrix.indptr.astype(np.int32) + 1, matrix.indices.astype(np.int32) + 1
+        self._pattern = (matrix.indptr.copy(), matrix.indices.copy())
+        self._arguments = (ia, ja, mkl.pt.ctypes.data_as(ctypes.POINTER(mkl._pt_type[0])), ctypes.c_int32(1),
+                           ctypes.c_int32(mkl.mtype), ctypes.c_int32(matrix.shape[0]), ia.ctypes.data_as(int32),
+                           ja.ctypes.data_as(int32), mkl.perm.ctypes.data_as(int32), mkl.iparm.ctypes.data_as(int32),
+                           ctypes.c_int32(mkl.msglvl))
+
     def _call(self, phase: int, matrix: csr_matrix, b: np.ndarray) -> np.ndarray:
-        self._mkl.set_phase(phase)
-        return self._mkl._call_pardiso(matrix, b)
+        """``_call_pardiso`` of pypardiso on the bound pattern: b (n,) or (n, nrhs), Fortran order."""
+        _, _, pt, one, mtype, n, ia, ja, perm, iparm, msglvl = self._arguments
+        b = np.asfortranarray(b, dtype=np.float64)
+        x = np.zeros_like(b)
+        error = ctypes.c_int32(0)
+        self._mkl._mkl_pardiso(pt, ctypes.byref(one), ctypes.byref(one), ctypes.byref(mtype),
+                               ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(n), matrix.data.ctypes.data, ia, ja,
+                               perm, ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])), iparm,
+                               ctypes.byref(msglvl), b.ctypes.data, x.ctypes.data, ctypes.byref(error))
+        if error.value != 0:
+            raise self._error(error.value)
+        return np.ascontiguousarray(x)
 
     def factorize(self, matrix: csr_matrix) -> Factorization:
         matrix = matrix if matrix.has_sorted_indices else matrix.sorted_indices()
+        matrix = matrix.astype(np.float64, copy=False)
         if not self._same_pattern(matrix):
+            self._bind(matrix)
             self._call(11, matrix, np.zeros(matrix.shape[0]))
-            self._pattern = (matrix.indptr.copy(), matrix.indices.copy())
         self._call(22, matrix, np.zeros(matrix.shape[0]))
         self.factorizations += 1
-        return _Solve(lambda b, x0: self._call(33, matrix, np.asfortranarray(b, dtype=np.float64)))
+        return _Solve(lambda b, x0: self._call(33, matrix, b))
 
 
 class SuperLUReuse:

@@ -47,7 +47,28 @@ Boundaries (ghost values, codes of :mod:`blockwave.grid`)
   flux through the boundary is zero (zero normal gradient).
 
 Assembly writes CSR arrays directly: the pattern (indptr, indices) depends only on
-the grid and the boundary kinds and is built once; each step refills ``data``.
+the grid and the boundary kinds and is built once (:func:`_stencil_pattern`), with each
+row's slot for each of its 9 neighbours (the 5 of its component, the 4 of the other at
+the ends of its CV) and the factor (±1) with which a ghost neighbour folds onto the unknown
+it mirrors. Each step computes the 27 terms of every row (:func:`_u_terms`,
+:func:`_v_terms`) and adds them into their slots in a fixed order, the one in which the
+former assembly (a row buffer with a linear search per term, a sort per row) summed
+them, so the values are the same bit for bit. Dam break with obstacle, both in one
+process: 48^2 (4704 rows) 0.74 ms a step against 16 ms (157 ns a row against 3.4 us; the
+former assembly passed the boundary tuple to ~100 small calls a row), 88^2 2.6 ms against
+55 ms. A row's cost is now mostly its ~20 divisions.
+
+The deferred correction is evaluated face by face (:func:`_u_corrections`,
+:func:`_v_corrections`, as the predictor of :mod:`blockwave.flow.projection`): the
+transport velocity and mass-flux coefficient ``m = w rho_up / L`` of every CV face once a
+step (:class:`ConvectionCorrection`), and each Uzawa iteration only the limited face values
+of the iterate, once per face, one column of faces at a time; each CV adds the terms of the
+faces it lies behind and subtracts those of the faces it lies in front of, twice a half
+CV's x-face term (``2/dx`` against ``1/dx``: exact in binary). Against the former
+evaluation (each CV its four faces, each face twice, both velocity fields padded per call)
+the correction is the same bit for bit; 48^2: 0.017 ms a call against 1.2 ms (3.6 against
+257 ns an unknown), 88^2: 0.056 ms against 4.0 ms (0.023 and 0.054 ms inside the Uzawa
+loop, where each PARDISO solve has just passed its factors through the cache).
 """
 from __future__ import annotations
 
@@ -58,7 +79,6 @@ from scipy.sparse import csr_matrix
 from ..grid import BOTTOM, INFLOW, LEFT, NO_SLIP, OPEN, RIGHT, TOP, Boundary, Grid
 
 LIMITERS = {"upwind": 0, "van-leer": 1, "mc": 2}
-_ROW_BUFFER = 32  # > the 9 distinct columns of a row (5 of its component, 4 of the other)
 
 
 # --------------------------------------------------------------------------- boundary
@@ -135,18 +155,6 @@ def _resolve_v(i, j, bc):
 
 
 @njit(cache=True)
-def _u_at(x, i, j, bc):
-    col, a, b = _resolve_u(i, j, bc)
-    return b if col < 0 else a * x[col] + b
-
-
-@njit(cache=True)
-def _v_at(x, i, j, bc):
-    col, a, b = _resolve_v(i, j, bc)
-    return b if col < 0 else a * x[col] + b
-
-
-@njit(cache=True)
 def _u_is_dirichlet(i, bc):
     nx, kinds = bc[0], bc[2]
     return (i == 0 and kinds[LEFT] != OPEN) or (i == nx and kinds[RIGHT] != OPEN)
@@ -161,43 +169,45 @@ def _v_is_dirichlet(j, bc):
 # --------------------------------------------------------------------------- div, grad
 
 
-@njit(cache=True)
-def _divergence_kernel(u, v, dx, dy):
+@njit(cache=True, error_model="numpy")
+def _divergence_kernel(u, v, dx, dy, div):
     nx, ny = v.shape[0], u.shape[1]
-    div = np.empty((nx, ny))
     for i in range(nx):
         for j in range(ny):
             div[i, j] = (u[i + 1, j] - u[i, j]) / dx + (v[i, j + 1] - v[i, j]) / dy
-    return div
 
 
-def divergence(grid: Grid, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Cell divergence (nx, ny) of face velocities (boundary faces included)."""
-    return _divergence_kernel(u, v, grid.dx, grid.dy)
+def divergence(grid: Grid, u: np.ndarray, v: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Cell divergence (nx, ny) of face velocities (boundary faces included), into ``out`` when given."""
+    out = np.empty((grid.nx, grid.ny)) if out is None else out
+    _divergence_kernel(u, v, grid.dx, grid.dy, out)
+    return out
 
 
-@njit(cache=True)
-def _gradient_kernel(p, bc, dx, dy):
+@njit(cache=True, error_model="numpy")
+def _gradient_kernel(p, bc, dx, dy, g):
     nx, ny = bc[0], bc[1]
-    gu = np.zeros((nx + 1, ny))
-    gv = np.zeros((nx, ny + 1))
+    n_u = (nx + 1) * ny
+    gu, gv = g[:n_u].reshape((nx + 1, ny)), g[n_u:].reshape((nx, ny + 1))
     for i in range(nx + 1):
         if _u_is_dirichlet(i, bc):
+            gu[i, :] = 0.0
             continue
         length = dx if 0 < i < nx else 0.5 * dx
         for j in range(ny):
             east = p[i, j] if i < nx else 0.0
             west = p[i - 1, j] if i > 0 else 0.0
             gu[i, j] = (east - west) / length
+    bottom, top = _v_is_dirichlet(0, bc), _v_is_dirichlet(ny, bc)
     for i in range(nx):
         for j in range(ny + 1):
-            if _v_is_dirichlet(j, bc):
+            if (j == 0 and bottom) or (j == ny and top):
+                gv[i, j] = 0.0
                 continue
             length = dy if 0 < j < ny else 0.5 * dy
             north = p[i, j] if j < ny else 0.0
             south = p[i, j - 1] if j > 0 else 0.0
             gv[i, j] = (north - south) / length
-    return gu, gv
 
 
 def pressure_gradient(grid: Grid, boundary: Boundary, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -205,7 +215,14 @@ def pressure_gradient(grid: Grid, boundary: Boundary, p: np.ndarray) -> tuple[np
 
     Dirichlet (wall, inflow) normal faces get 0: their rows are identities.
     """
-    return _gradient_kernel(np.ascontiguousarray(p, dtype=np.float64), boundary_arrays(grid, boundary), grid.dx, grid.dy)
+    return grid.unpack(packed_gradient(grid, boundary_arrays(grid, boundary), p))
+
+
+def packed_gradient(grid: Grid, bc: tuple, p: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """:func:`pressure_gradient`, packed, into ``out`` when given; ``bc`` of :func:`boundary_arrays`."""
+    out = np.empty(grid.n_u + grid.n_v) if out is None else out
+    _gradient_kernel(np.ascontiguousarray(p, dtype=np.float64), bc, grid.dx, grid.dy, out)
+    return out
 
 
 @njit(cache=True)
@@ -232,22 +249,59 @@ def hydrostatic_pressure(grid: Grid, boundary: Boundary, rho_v: np.ndarray, gy: 
     return _hydrostatic_kernel(np.ascontiguousarray(rho_v, dtype=np.float64), float(gy), grid.dy, open_top)
 
 
-# --------------------------------------------------------------------------- row stencils
+# --------------------------------------------------------------------------- padding
 
 
 @njit(cache=True)
 def _padded(x, bc):
-    """u and v with two ghost layers per side, ``U[i + 2, j + 2] = u(i, j)``."""
+    """u and v of the packed ``x`` with two ghost layers per side, ``U[i + 2, j + 2] = u(i, j)``
+    (:func:`_pad`)."""
     nx, ny = bc[0], bc[1]
     U = np.empty((nx + 5, ny + 4))
     V = np.empty((nx + 4, ny + 5))
-    for i in range(-2, nx + 3):
-        for j in range(-2, ny + 2):
-            U[i + 2, j + 2] = _u_at(x, i, j, bc)
-    for i in range(-2, nx + 2):
-        for j in range(-2, ny + 3):
-            V[i + 2, j + 2] = _v_at(x, i, j, bc)
+    _pad(x, bc, U, V)
     return U, V
+
+
+@njit(cache=True)
+def _pad(x, bc, U, V):
+    """The padded u and v of :func:`_padded` into ``U, V``: the values of :func:`_resolve_u` and
+    :func:`_resolve_v`, line by line. Dirichlet faces take their prescribed value, lines beyond
+    the normal boundary faces are copies (zero normal gradient) and the ghosts across the
+    tangential sides mirror the lines inside (:func:`_mirror`)."""
+    nx, ny, kinds, normal, tangential = bc
+    n_u = (nx + 1) * ny
+    left, right = _u_is_dirichlet(0, bc), _u_is_dirichlet(nx, bc)
+    for a in range(nx + 5):
+        i = min(max(a - 2, 0), nx)
+        if (i == 0 and left) or (i == nx and right):
+            side = LEFT if i == 0 else RIGHT
+            for j in range(ny):
+                U[a, j + 2] = normal[side, j]
+        else:
+            for j in range(ny):
+                U[a, j + 2] = x[i * ny + j]
+        s, t = _mirror(kinds[BOTTOM], tangential[BOTTOM, i])
+        U[a, 1], U[a, 0] = s * U[a, 2] + t, s * U[a, 3] + t
+        s, t = _mirror(kinds[TOP], tangential[TOP, i])
+        U[a, ny + 2], U[a, ny + 3] = s * U[a, ny + 1] + t, s * U[a, ny] + t
+    bottom, top = _v_is_dirichlet(0, bc), _v_is_dirichlet(ny, bc)
+    for i in range(nx):
+        a, first = i + 2, n_u + i * (ny + 1)
+        for j in range(ny + 1):
+            V[a, j + 2] = x[first + j]
+        if bottom:
+            V[a, 2] = normal[BOTTOM, i]
+        if top:
+            V[a, ny + 2] = normal[TOP, i]
+        V[a, 0], V[a, 1] = V[a, 2], V[a, 2]
+        V[a, ny + 3], V[a, ny + 4] = V[a, ny + 2], V[a, ny + 2]
+    for b in range(ny + 5):
+        j = min(max(b - 2, 0), ny)
+        s, t = _mirror(kinds[LEFT], tangential[LEFT, j])
+        V[1, b], V[0, b] = s * V[2, b] + t, s * V[3, b] + t
+        s, t = _mirror(kinds[RIGHT], tangential[RIGHT, j])
+        V[nx + 2, b], V[nx + 3, b] = s * V[nx + 1, b] + t, s * V[nx, b] + t
 
 
 @njit(cache=True)
@@ -267,203 +321,191 @@ def padded_density(rho_u, rho_v):
     return Ru, Rv
 
 
-@njit(cache=True)
-def _accumulate(cols, vals, n, col, coef):
-    for k in range(n):
-        if cols[k] == col:
-            vals[k] += coef
-            return n
-    cols[n] = col
-    vals[n] = coef
-    return n + 1
+# --------------------------------------------------------------------------- row stencils
+# A row's unknown P and its neighbours, in this order: the five of its own component and the four of the
+# other at the ends of its CV, for u(i, j) v(i - 1, j), v(i - 1, j + 1), v(i, j), v(i, j + 1), for v(i, j)
+# u(i, j - 1), u(i, j), u(i + 1, j - 1), u(i + 1, j).
+W, S, P, N, E, SW, NW, SE, NE = range(9)
+_U_NEIGHBOURS = ((-1, 0), (0, -1), (0, 0), (0, 1), (1, 0), (-1, 0), (-1, 1), (0, 0), (0, 1))  # (di, dj)
+_V_NEIGHBOURS = ((-1, 0), (0, -1), (0, 0), (0, 1), (1, 0), (0, -1), (0, 0), (1, -1), (1, 0))
+# The neighbour each of the 27 terms of a row multiplies, in the order of :func:`_u_terms` and
+# :func:`_v_terms`; the terms are summed into the CSR slots in this order.
+_U_TERMS = np.array([P, E, P, E, P, E, P, NE, SE, W, P, W, P, P, W, NW, SW, N, P, S, N, P, S, NE, NW, SE, SW])
+_V_TERMS = np.array([P, N, P, N, P, NE, NW, N, P, S, P, S, P, SE, SW, P, S, E, P, W, E, P, W, NE, SE, NW, SW])
+_TERMS = 27
+_IDENTITY_ROW = -1  # in the ghost masks of :func:`_stencil_pattern`
 
 
-@njit(cache=True)
-def _add_u(cols, vals, n, const, i, j, coef, bc):
-    """Add ``coef * u(i, j)`` to a row: a matrix entry and/or a right-hand-side constant."""
-    col, a, b = _resolve_u(i, j, bc)
-    if col >= 0:
-        n = _accumulate(cols, vals, n, col, coef * a)
-    return n, const - coef * b
-
-
-@njit(cache=True)
-def _add_v(cols, vals, n, const, i, j, coef, bc):
-    """Add ``coef * v(i, j)`` to a row (see :func:`_add_u`)."""
-    col, a, b = _resolve_v(i, j, bc)
-    if col >= 0:
-        n = _accumulate(cols, vals, n, col, coef * a)
-    return n, const - coef * b
-
-
-@njit(cache=True)
-def _add_div(cols, vals, n, const, i, j, coef, bc, dx, dy):
-    """Add ``coef * (D x)(i, j)``, the divergence of cell (i, j)."""
-    n, const = _add_u(cols, vals, n, const, i + 1, j, coef / dx, bc)
-    n, const = _add_u(cols, vals, n, const, i, j, -coef / dx, bc)
-    n, const = _add_v(cols, vals, n, const, i, j + 1, coef / dy, bc)
-    n, const = _add_v(cols, vals, n, const, i, j, -coef / dy, bc)
-    return n, const
-
-
-@njit(cache=True)
-def _u_face_fluxes(Un, Vn, i, j, nx):
-    """Transport velocities through the east, west, north, south faces of u-CV (i, j).
-
-    ``Un, Vn`` are the padded transport velocities of :func:`_padded`; the normal
-    faces of a boundary half CV carry no flux (zero normal gradient)."""
-    a, b = i + 2, j + 2
-    east = 0.5 * (Un[a, b] + Un[a + 1, b]) if i < nx else 0.0
-    west = 0.5 * (Un[a - 1, b] + Un[a, b]) if i > 0 else 0.0
-    return east, west, 0.5 * (Vn[a - 1, b + 1] + Vn[a, b + 1]), 0.5 * (Vn[a - 1, b] + Vn[a, b])
-
-
-@njit(cache=True)
-def _v_face_fluxes(Un, Vn, i, j, ny):
-    """Transport velocities through the east, west, north, south faces of v-CV (i, j)."""
-    a, b = i + 2, j + 2
-    north = 0.5 * (Vn[a, b] + Vn[a, b + 1]) if j < ny else 0.0
-    south = 0.5 * (Vn[a, b - 1] + Vn[a, b]) if j > 0 else 0.0
-    return 0.5 * (Un[a + 1, b - 1] + Un[a + 1, b]), 0.5 * (Un[a, b - 1] + Un[a, b]), north, south
-
-
-@njit(cache=True)
-def _u_row(i, j, cols, vals, bc, dx, dy, Un, Vn, R, mu_c, mu_k, r, dt):
-    """Row of u-CV (i, j): entries into (cols, vals), returns (count, rhs constant).
-    ``R``: the padded face densities of :func:`padded_density`."""
-    nx, ny, normal = bc[0], bc[1], bc[3]
-    if _u_is_dirichlet(i, bc):
-        cols[0] = i * ny + j
-        vals[0] = 1.0
-        return 1, normal[LEFT, j] if i == 0 else normal[RIGHT, j]
-    inner_x = 0 < i < nx
-    inv_lx = 1.0 / dx if inner_x else 2.0 / dx
-    a, b = i + 2, j + 2
-    n, c = _add_u(cols, vals, 0, 0.0, i, j, R[a, b] / dt, bc)
-    east, west, north, south = _u_face_fluxes(Un, Vn, i, j, nx)
-    # upwind convection (1/V) sum_f m_f (x_f - x_P), m_f = F_f rho_upwind
-    ce, cw = R[a + 1, b] * inv_lx * min(east, 0.0), R[a - 1, b] * inv_lx * max(west, 0.0)
-    cn, cs = R[a, b + 1] / dy * min(north, 0.0), R[a, b - 1] / dy * max(south, 0.0)
-    if i < nx:
-        n, c = _add_u(cols, vals, n, c, i + 1, j, ce, bc)
-        n, c = _add_u(cols, vals, n, c, i, j, -ce, bc)
-        k = 2.0 * mu_c[i, j] / dx * inv_lx
-        n, c = _add_u(cols, vals, n, c, i + 1, j, -k, bc)
-        n, c = _add_u(cols, vals, n, c, i, j, k, bc)
-        n, c = _add_div(cols, vals, n, c, i, j, -inv_lx * r[i, j], bc, dx, dy)
-    if i > 0:
-        n, c = _add_u(cols, vals, n, c, i - 1, j, -cw, bc)
-        n, c = _add_u(cols, vals, n, c, i, j, cw, bc)
-        k = 2.0 * mu_c[i - 1, j] / dx * inv_lx
-        n, c = _add_u(cols, vals, n, c, i - 1, j, -k, bc)
-        n, c = _add_u(cols, vals, n, c, i, j, k, bc)
-        n, c = _add_div(cols, vals, n, c, i - 1, j, inv_lx * r[i - 1, j], bc, dx, dy)
-    n, c = _add_u(cols, vals, n, c, i, j + 1, cn, bc)
-    n, c = _add_u(cols, vals, n, c, i, j, cs - cn, bc)
-    n, c = _add_u(cols, vals, n, c, i, j - 1, -cs, bc)
-    # shear stress mu (du/dy + dv/dx) on the north and south corners
-    mn, ms = mu_k[i, j + 1], mu_k[i, j]
-    n, c = _add_u(cols, vals, n, c, i, j + 1, -mn / (dy * dy), bc)
-    n, c = _add_u(cols, vals, n, c, i, j, (mn + ms) / (dy * dy), bc)
-    n, c = _add_u(cols, vals, n, c, i, j - 1, -ms / (dy * dy), bc)
-    n, c = _add_v(cols, vals, n, c, i, j + 1, -mn / (dx * dy), bc)
-    n, c = _add_v(cols, vals, n, c, i - 1, j + 1, mn / (dx * dy), bc)
-    n, c = _add_v(cols, vals, n, c, i, j, ms / (dx * dy), bc)
-    n, c = _add_v(cols, vals, n, c, i - 1, j, -ms / (dx * dy), bc)
-    return n, c
-
-
-@njit(cache=True)
-def _v_row(i, j, cols, vals, bc, dx, dy, Un, Vn, R, mu_c, mu_k, r, dt):
-    """Row of v-CV (i, j): entries into (cols, vals), returns (count, rhs constant)."""
-    nx, ny, normal = bc[0], bc[1], bc[3]
-    if _v_is_dirichlet(j, bc):
-        cols[0] = (nx + 1) * ny + i * (ny + 1) + j
-        vals[0] = 1.0
-        return 1, normal[BOTTOM, i] if j == 0 else normal[TOP, i]
-    inner_y = 0 < j < ny
-    inv_ly = 1.0 / dy if inner_y else 2.0 / dy
-    a, b = i + 2, j + 2
-    n, c = _add_v(cols, vals, 0, 0.0, i, j, R[a, b] / dt, bc)
-    east, west, north, south = _v_face_fluxes(Un, Vn, i, j, ny)
-    ce, cw = R[a + 1, b] / dx * min(east, 0.0), R[a - 1, b] / dx * max(west, 0.0)
-    cn, cs = R[a, b + 1] * inv_ly * min(north, 0.0), R[a, b - 1] * inv_ly * max(south, 0.0)
-    if j < ny:
-        n, c = _add_v(cols, vals, n, c, i, j + 1, cn, bc)
-        n, c = _add_v(cols, vals, n, c, i, j, -cn, bc)
-        k = 2.0 * mu_c[i, j] / dy * inv_ly
-        n, c = _add_v(cols, vals, n, c, i, j + 1, -k, bc)
-        n, c = _add_v(cols, vals, n, c, i, j, k, bc)
-        n, c = _add_div(cols, vals, n, c, i, j, -inv_ly * r[i, j], bc, dx, dy)
-    if j > 0:
-        n, c = _add_v(cols, vals, n, c, i, j - 1, -cs, bc)
-        n, c = _add_v(cols, vals, n, c, i, j, cs, bc)
-        k = 2.0 * mu_c[i, j - 1] / dy * inv_ly
-        n, c = _add_v(cols, vals, n, c, i, j - 1, -k, bc)
-        n, c = _add_v(cols, vals, n, c, i, j, k, bc)
-        n, c = _add_div(cols, vals, n, c, i, j - 1, inv_ly * r[i, j - 1], bc, dx, dy)
-    n, c = _add_v(cols, vals, n, c, i + 1, j, ce, bc)
-    n, c = _add_v(cols, vals, n, c, i, j, cw - ce, bc)
-    n, c = _add_v(cols, vals, n, c, i - 1, j, -cw, bc)
-    # shear stress mu (dv/dx + du/dy) on the east and west corners
-    me, mw = mu_k[i + 1, j], mu_k[i, j]
-    n, c = _add_v(cols, vals, n, c, i + 1, j, -me / (dx * dx), bc)
-    n, c = _add_v(cols, vals, n, c, i, j, (me + mw) / (dx * dx), bc)
-    n, c = _add_v(cols, vals, n, c, i - 1, j, -mw / (dx * dx), bc)
-    n, c = _add_u(cols, vals, n, c, i + 1, j, -me / (dx * dy), bc)
-    n, c = _add_u(cols, vals, n, c, i + 1, j - 1, me / (dx * dy), bc)
-    n, c = _add_u(cols, vals, n, c, i, j, mw / (dx * dy), bc)
-    n, c = _add_u(cols, vals, n, c, i, j - 1, -mw / (dx * dy), bc)
-    return n, c
-
-
-@njit(cache=True)
-def _row(row, cols, vals, bc, dx, dy, Un, Vn, Ru, Rv, mu_c, mu_k, r, dt):
-    n_u = (bc[0] + 1) * bc[1]
+@njit(cache=True, inline="always")
+def _resolve(row, neighbour, bc):
+    """The neighbour of a row as ``a * x[col] + b`` (:func:`_resolve_u`, :func:`_resolve_v`)."""
+    nx, ny = bc[0], bc[1]
+    n_u = (nx + 1) * ny
     if row < n_u:
-        ny = bc[1]
-        return _u_row(row // ny, row % ny, cols, vals, bc, dx, dy, Un, Vn, Ru, mu_c, mu_k, r, dt)
-    k, stride = row - n_u, bc[1] + 1
-    return _v_row(k // stride, k % stride, cols, vals, bc, dx, dy, Un, Vn, Rv, mu_c, mu_k, r, dt)
+        i, j = row // ny, row % ny
+        di, dj = _U_NEIGHBOURS[neighbour]
+        if neighbour < SW:
+            return _resolve_u(i + di, j + dj, bc)
+        return _resolve_v(i + di, j + dj, bc)
+    i, j = (row - n_u) // (ny + 1), (row - n_u) % (ny + 1)
+    di, dj = _V_NEIGHBOURS[neighbour]
+    if neighbour < SW:
+        return _resolve_v(i + di, j + dj, bc)
+    return _resolve_u(i + di, j + dj, bc)
 
 
 @njit(cache=True)
-def _sort_row(cols, vals, n):
-    for a in range(1, n):
-        col, val = cols[a], vals[a]
-        b = a - 1
-        while b >= 0 and cols[b] > col:
-            cols[b + 1], vals[b + 1] = cols[b], vals[b]
-            b -= 1
-        cols[b + 1], vals[b + 1] = col, val
+def _is_identity_row(row, bc):
+    nx, ny = bc[0], bc[1]
+    n_u = (nx + 1) * ny
+    if row < n_u:
+        return _u_is_dirichlet(row // ny, bc)
+    return _v_is_dirichlet((row - n_u) % (ny + 1), bc)
 
 
 @njit(cache=True)
-def _row_counts(n_rows, bc, dx, dy, xn, rho_u, rho_v, mu_c, mu_k, r, dt):
-    counts = np.zeros(n_rows, dtype=np.int64)
-    Un, Vn = _padded(xn, bc)
-    Ru, Rv = padded_density(rho_u, rho_v)
-    cols = np.empty(_ROW_BUFFER, dtype=np.int64)
-    vals = np.empty(_ROW_BUFFER)
-    for row in range(n_rows):
-        counts[row] = _row(row, cols, vals, bc, dx, dy, Un, Vn, Ru, Rv, mu_c, mu_k, r, dt)[0]
-    return counts
-
-
-@njit(cache=True)
-def _fill_csr(indptr, indices, data, const, bc, dx, dy, xn, rho_u, rho_v, mu_c, mu_k, r, dt):
-    Un, Vn = _padded(xn, bc)
-    Ru, Rv = padded_density(rho_u, rho_v)
-    cols = np.empty(_ROW_BUFFER, dtype=np.int64)
-    vals = np.empty(_ROW_BUFFER)
-    for row in range(indptr.size - 1):
-        n, c = _row(row, cols, vals, bc, dx, dy, Un, Vn, Ru, Rv, mu_c, mu_k, r, dt)
-        _sort_row(cols, vals, n)
+def _stencil_pattern(bc):
+    """The CSR pattern and, per row and neighbour, the slot (offset in the row; -1: none) and
+    the factor ``a`` of :func:`_resolve`: ghosts fold onto the unknowns they mirror, Dirichlet
+    faces leave the matrix; identity rows hold their diagonal only. ``bc`` with unit boundary
+    values marks in ``ghosts`` (bit k) the neighbours whose constant ``b`` can be nonzero;
+    ``_IDENTITY_ROW`` there marks the identity rows."""
+    nx, ny = bc[0], bc[1]
+    n = (nx + 1) * ny + nx * (ny + 1)
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    indices = np.empty(9 * n, dtype=np.int32)
+    slots = np.full((n, 9), -1, dtype=np.int8)
+    scales = np.zeros((n, 9), dtype=np.int8)
+    ghosts = np.zeros(n, dtype=np.int16)
+    cols = np.empty(9, dtype=np.int64)
+    for row in range(n):
         first = indptr[row]
-        for k in range(n):
-            indices[first + k] = cols[k]
-            data[first + k] = vals[k]
-        const[row] = c
+        if _is_identity_row(row, bc):
+            indices[first], slots[row, P], scales[row, P], ghosts[row] = row, 0, 1, _IDENTITY_ROW
+            indptr[row + 1] = first + 1
+            continue
+        for k in range(9):
+            cols[k], a, b = _resolve(row, k, bc)
+            scales[row, k] = int(a)
+            if b != 0.0:
+                ghosts[row] |= 1 << k
+        distinct = np.unique(cols[cols >= 0])
+        indices[first:first + distinct.size] = distinct
+        indptr[row + 1] = first + distinct.size
+        for k in range(9):
+            if cols[k] >= 0:
+                slots[row, k] = np.searchsorted(distinct, cols[k])
+    return indptr, indices[:indptr[n]].copy(), slots, scales, ghosts
+
+
+@njit(cache=True, inline="always")
+def _u_terms(i, j, Un, Vn, R, mu_c, mu_k, r, nx, dx, dy, dt, terms):
+    """The 27 terms of the row of u-CV (i, j), neighbours :data:`_U_TERMS`: unsteady term, the
+    east and west faces (upwind convection, normal viscous stress, grad-div of the two cells;
+    zero on the boundary face of a half CV), the north and south faces (convection, shear
+    stress), the cross derivatives of the shear stress. ``Un, Vn``: padded transport velocity,
+    ``R``: padded face densities (upwind density of the mass fluxes)."""
+    inv_lx = 1.0 / dx if 0 < i < nx else 2.0 / dx
+    a, b = i + 2, j + 2
+    terms[0] = R[a, b] / dt
+    terms[1:17] = 0.0
+    if i < nx:
+        ce = R[a + 1, b] * inv_lx * min(0.5 * (Un[a, b] + Un[a + 1, b]), 0.0)
+        k = 2.0 * mu_c[i, j] / dx * inv_lx
+        grad_div = -inv_lx * r[i, j]
+        terms[1], terms[2], terms[3], terms[4] = ce, -ce, -k, k
+        terms[5], terms[6], terms[7], terms[8] = grad_div / dx, -grad_div / dx, grad_div / dy, -grad_div / dy
+    if i > 0:
+        cw = R[a - 1, b] * inv_lx * max(0.5 * (Un[a - 1, b] + Un[a, b]), 0.0)
+        k = 2.0 * mu_c[i - 1, j] / dx * inv_lx
+        grad_div = inv_lx * r[i - 1, j]
+        terms[9], terms[10], terms[11], terms[12] = -cw, cw, -k, k
+        terms[13], terms[14], terms[15], terms[16] = grad_div / dx, -grad_div / dx, grad_div / dy, -grad_div / dy
+    cn = R[a, b + 1] / dy * min(0.5 * (Vn[a - 1, b + 1] + Vn[a, b + 1]), 0.0)
+    cs = R[a, b - 1] / dy * max(0.5 * (Vn[a - 1, b] + Vn[a, b]), 0.0)
+    mn, ms = mu_k[i, j + 1], mu_k[i, j]
+    terms[17], terms[18], terms[19] = cn, cs - cn, -cs
+    terms[20], terms[21], terms[22] = -mn / (dy * dy), (mn + ms) / (dy * dy), -ms / (dy * dy)
+    terms[23], terms[24], terms[25], terms[26] = -mn / (dx * dy), mn / (dx * dy), ms / (dx * dy), -ms / (dx * dy)
+
+
+@njit(cache=True, inline="always")
+def _v_terms(i, j, Un, Vn, R, mu_c, mu_k, r, ny, dx, dy, dt, terms):
+    """The 27 terms of the row of v-CV (i, j), neighbours :data:`_V_TERMS` (see :func:`_u_terms`
+    with x and y swapped: north and south faces first, then east and west)."""
+    inv_ly = 1.0 / dy if 0 < j < ny else 2.0 / dy
+    a, b = i + 2, j + 2
+    terms[0] = R[a, b] / dt
+    terms[1:17] = 0.0
+    if j < ny:
+        cn = R[a, b + 1] * inv_ly * min(0.5 * (Vn[a, b] + Vn[a, b + 1]), 0.0)
+        k = 2.0 * mu_c[i, j] / dy * inv_ly
+        grad_div = -inv_ly * r[i, j]
+        terms[1], terms[2], terms[3], terms[4] = cn, -cn, -k, k
+        terms[5], terms[6], terms[7], terms[8] = grad_div / dx, -grad_div / dx, grad_div / dy, -grad_div / dy
+    if j > 0:
+        cs = R[a, b - 1] * inv_ly * max(0.5 * (Vn[a, b - 1] + Vn[a, b]), 0.0)
+        k = 2.0 * mu_c[i, j - 1] / dy * inv_ly
+        grad_div = inv_ly * r[i, j - 1]
+        terms[9], terms[10], terms[11], terms[12] = -cs, cs, -k, k
+        terms[13], terms[14], terms[15], terms[16] = grad_div / dx, -grad_div / dx, grad_div / dy, -grad_div / dy
+    ce = R[a + 1, b] / dx * min(0.5 * (Un[a + 1, b - 1] + Un[a + 1, b]), 0.0)
+    cw = R[a - 1, b] / dx * max(0.5 * (Un[a, b - 1] + Un[a, b]), 0.0)
+    me, mw = mu_k[i + 1, j], mu_k[i, j]
+    terms[17], terms[18], terms[19] = ce, cw - ce, -cw
+    terms[20], terms[21], terms[22] = -me / (dx * dx), (me + mw) / (dx * dx), -mw / (dx * dx)
+    terms[23], terms[24], terms[25], terms[26] = -me / (dx * dy), me / (dx * dy), mw / (dx * dy), -mw / (dx * dy)
+
+
+@njit(cache=True, inline="always")
+def _row_terms(row, bc, dx, dy, Un, Vn, Ru, Rv, mu_c, mu_k, r, dt, terms):
+    """The terms of a row into ``terms`` and the neighbours they multiply (:data:`_U_TERMS`, :data:`_V_TERMS`)."""
+    nx, ny = bc[0], bc[1]
+    n_u = (nx + 1) * ny
+    if row < n_u:
+        _u_terms(row // ny, row % ny, Un, Vn, Ru, mu_c, mu_k, r, nx, dx, dy, dt, terms)
+        return _U_TERMS
+    k = row - n_u
+    _v_terms(k // (ny + 1), k % (ny + 1), Un, Vn, Rv, mu_c, mu_k, r, ny, dx, dy, dt, terms)
+    return _V_TERMS
+
+
+@njit(cache=True, inline="always")
+def _identity_value(row, bc):
+    """The prescribed normal velocity of an identity row."""
+    nx, ny, normal = bc[0], bc[1], bc[3]
+    n_u = (nx + 1) * ny
+    if row < n_u:
+        return normal[LEFT if row < ny else RIGHT, row % ny]
+    i, j = (row - n_u) // (ny + 1), (row - n_u) % (ny + 1)
+    return normal[BOTTOM if j == 0 else TOP, i]
+
+
+@njit(cache=True, error_model="numpy")
+def _fill_csr(indptr, slots, scales, ghosts, data, const, bc, dx, dy, xn, rho_u, rho_v, mu_c, mu_k, r, dt):
+    """The matrix values into ``data`` (zeros) and the right-hand-side constants: each row's
+    terms times the factors ``a`` of their neighbours, summed into the neighbours' slots in the
+    order of the terms, and ``-sum_k term_k b_k`` over the ghost and Dirichlet neighbours."""
+    Un, Vn = _padded(xn, bc)
+    Ru, Rv = padded_density(rho_u, rho_v)
+    terms = np.empty(_TERMS)
+    b = np.empty(9)
+    for row in range(indptr.size - 1):
+        first = indptr[row]
+        if ghosts[row] == _IDENTITY_ROW:
+            data[first], const[row] = 1.0, _identity_value(row, bc)
+            continue
+        neighbours = _row_terms(row, bc, dx, dy, Un, Vn, Ru, Rv, mu_c, mu_k, r, dt, terms)
+        for k in range(_TERMS):
+            slot = slots[row, neighbours[k]]
+            if slot >= 0:
+                data[first + slot] += terms[k] * scales[row, neighbours[k]]
+        const[row] = 0.0
+        if ghosts[row]:
+            for k in range(9):
+                b[k] = _resolve(row, k, bc)[2] if ghosts[row] & (1 << k) else 0.0
+            for k in range(_TERMS):
+                const[row] -= terms[k] * b[neighbours[k]]
 
 
 # --------------------------------------------------------------------------- deferred correction
@@ -498,70 +540,131 @@ def _upwind(velocity, back, front):
     return back if velocity >= 0.0 else front
 
 
-@njit(cache=True, inline="always")
-def _u_correction(i, j, Un, Vn, U, R, nx, dx, dy, limiter):
-    """Deferred correction of u-CV (i, j) times -1 (padded arrays, offset 2): the sum over
-    the CV's faces of the mass flux (upwind density R) times the TVD-minus-upwind value."""
-    a, b = i + 2, j + 2
-    inv_lx = 1.0 / dx if 0 < i < nx else 2.0 / dx
-    north = 0.5 * (Vn[a - 1, b + 1] + Vn[a, b + 1])
-    south = 0.5 * (Vn[a - 1, b] + Vn[a, b])
-    p, r = U[a, b], R[a, b]
-    total = (north / dy * _upwind(north, r, R[a, b + 1])
-             * _face_correction(north, U[a, b - 1], p, U[a, b + 1], U[a, b + 2], limiter))
-    total -= (south / dy * _upwind(south, R[a, b - 1], r)
-              * _face_correction(south, U[a, b - 2], U[a, b - 1], p, U[a, b + 1], limiter))
-    if i < nx:
-        east = 0.5 * (Un[a, b] + Un[a + 1, b])
-        total += (inv_lx * east * _upwind(east, r, R[a + 1, b])
-                  * _face_correction(east, U[a - 1, b], p, U[a + 1, b], U[a + 2, b], limiter))
-    if i > 0:
-        west = 0.5 * (Un[a - 1, b] + Un[a, b])
-        total -= (inv_lx * west * _upwind(west, R[a - 1, b], r)
-                  * _face_correction(west, U[a - 2, b], U[a - 1, b], p, U[a + 1, b], limiter))
-    return total
+@njit(cache=True)
+def _correction_fluxes(xn, bc, dx, dy, rho_u, rho_v):
+    """Transport velocity ``w`` and mass-flux coefficient ``m = w rho_up / L`` of every CV face,
+    as ``(w, m)`` pairs: the x-faces of the u-CVs (cell centres, between u(i, j) and u(i + 1, j)),
+    their y-faces (corners, between u(i, j - 1) and u(i, j)), the x-faces of the v-CVs (corners)
+    and their y-faces (cell centres). ``L`` is dx or dy, the CV length of a full CV (a half CV
+    at an OPEN boundary doubles its faces' terms)."""
+    nx, ny = bc[0], bc[1]
+    Un, Vn = _padded(xn, bc)
+    Ru, Rv = padded_density(rho_u, rho_v)
+    u_x, u_y = np.empty((2, nx, ny)), np.empty((2, nx + 1, ny + 1))
+    v_x, v_y = np.empty((2, nx + 1, ny + 1)), np.empty((2, nx, ny))
+    for i in range(nx + 1):
+        a = i + 2
+        for j in range(ny + 1):
+            b = j + 2
+            if i < nx and j < ny:
+                w = 0.5 * (Un[a, b] + Un[a + 1, b])
+                u_x[0, i, j], u_x[1, i, j] = w, 1.0 / dx * w * _upwind(w, Ru[a, b], Ru[a + 1, b])
+                w = 0.5 * (Vn[a, b] + Vn[a, b + 1])
+                v_y[0, i, j], v_y[1, i, j] = w, 1.0 / dy * w * _upwind(w, Rv[a, b], Rv[a, b + 1])
+            w = 0.5 * (Vn[a - 1, b] + Vn[a, b])
+            u_y[0, i, j], u_y[1, i, j] = w, w / dy * _upwind(w, Ru[a, b - 1], Ru[a, b])
+            w = 0.5 * (Un[a, b - 1] + Un[a, b])
+            v_x[0, i, j], v_x[1, i, j] = w, w / dx * _upwind(w, Rv[a - 1, b], Rv[a, b])
+    return u_x, u_y, v_x, v_y
 
 
 @njit(cache=True, inline="always")
-def _v_correction(i, j, Un, Vn, V, R, ny, dx, dy, limiter):
-    """Deferred correction of v-CV (i, j) times -1 (see :func:`_u_correction`)."""
-    a, b = i + 2, j + 2
-    inv_ly = 1.0 / dy if 0 < j < ny else 2.0 / dy
-    east = 0.5 * (Un[a + 1, b - 1] + Un[a + 1, b])
-    west = 0.5 * (Un[a, b - 1] + Un[a, b])
-    p, r = V[a, b], R[a, b]
-    total = (east / dx * _upwind(east, r, R[a + 1, b])
-             * _face_correction(east, V[a - 1, b], p, V[a + 1, b], V[a + 2, b], limiter))
-    total -= (west / dx * _upwind(west, R[a - 1, b], r)
-              * _face_correction(west, V[a - 2, b], V[a - 1, b], p, V[a + 1, b], limiter))
-    if j < ny:
-        north = 0.5 * (Vn[a, b] + Vn[a, b + 1])
-        total += (inv_ly * north * _upwind(north, r, R[a, b + 1])
-                  * _face_correction(north, V[a, b - 1], p, V[a, b + 1], V[a, b + 2], limiter))
-    if j > 0:
-        south = 0.5 * (Vn[a, b - 1] + Vn[a, b])
-        total -= (inv_ly * south * _upwind(south, R[a, b - 1], r)
-                  * _face_correction(south, V[a, b - 2], V[a, b - 1], p, V[a, b + 1], limiter))
-    return total
+def _u_centre_faces(U, u_x, i, limiter, out):
+    """Face terms of the x-faces of the u-CVs at the cell centres (i, j), between u(i, j) and
+    u(i + 1, j): ``m (x^TVD - x^UP)`` of :func:`_correction_fluxes` (padded U)."""
+    a = i + 2
+    for j in range(out.size):
+        b = j + 2
+        out[j] = u_x[1, i, j] * _face_correction(u_x[0, i, j], U[a - 1, b], U[a, b], U[a + 1, b], U[a + 2, b],
+                                                 limiter)
+
+
+@njit(cache=True, inline="always")
+def _u_corner_faces(U, u_y, i, limiter, out):
+    """Face terms of the y-faces of the u-CVs at the corners (i, j), between u(i, j - 1) and u(i, j)."""
+    a = i + 2
+    for j in range(out.size):
+        b = j + 2
+        out[j] = u_y[1, i, j] * _face_correction(u_y[0, i, j], U[a, b - 2], U[a, b - 1], U[a, b], U[a, b + 1],
+                                                 limiter)
+
+
+@njit(cache=True, inline="always")
+def _v_corner_faces(V, v_x, i, limiter, out):
+    """Face terms of the x-faces of the v-CVs at the corners (i, j), between v(i - 1, j) and v(i, j)."""
+    a = i + 2
+    for j in range(out.size):
+        b = j + 2
+        out[j] = v_x[1, i, j] * _face_correction(v_x[0, i, j], V[a - 2, b], V[a - 1, b], V[a, b], V[a + 1, b],
+                                                 limiter)
+
+
+@njit(cache=True, inline="always")
+def _v_centre_faces(V, v_y, i, limiter, out):
+    """Face terms of the y-faces of the v-CVs at the cell centres (i, j), between v(i, j) and v(i, j + 1)."""
+    a = i + 2
+    for j in range(out.size):
+        b = j + 2
+        out[j] = v_y[1, i, j] * _face_correction(v_y[0, i, j], V[a, b - 1], V[a, b], V[a, b + 1], V[a, b + 2],
+                                                 limiter)
+
+
+@njit(cache=True, error_model="numpy")
+def _u_corrections(U, u_x, u_y, bc, limiter, out):
+    """The deferred correction of the u-CVs into ``out`` (packed; 0 on Dirichlet faces), column by column: each CV
+    adds the face terms of the faces it lies behind (east, north) and subtracts those of the
+    faces it lies in front of (west, south), twice those of a half CV's x-face; the two columns
+    of x-faces alternate in one buffer."""
+    nx, ny = bc[0], bc[1]
+    x_faces = np.zeros((2, ny))
+    corners = np.empty(ny + 1)
+    for i in range(nx + 1):
+        west, east = x_faces[(i + 1) % 2], x_faces[i % 2]
+        if i < nx:
+            _u_centre_faces(U, u_x, i, limiter, east)
+        row = out[i * ny:(i + 1) * ny]
+        if _u_is_dirichlet(i, bc):
+            row[:] = 0.0
+            continue
+        _u_corner_faces(U, u_y, i, limiter, corners)
+        if 0 < i < nx:
+            for j in range(ny):
+                row[j] = -(corners[j + 1] - corners[j] + east[j] - west[j])
+        elif i == 0:
+            for j in range(ny):
+                row[j] = -(corners[j + 1] - corners[j] + 2.0 * east[j])
+        else:
+            for j in range(ny):
+                row[j] = -(corners[j + 1] - corners[j] - 2.0 * west[j])
+
+
+@njit(cache=True, error_model="numpy")
+def _v_corrections(V, v_x, v_y, bc, limiter, out):
+    """The deferred correction of the v-CVs into ``out`` (packed), column by column (see
+    :func:`_u_corrections`): the x-faces at the corners of columns i and i + 1, the y-faces at
+    the cell centres of column i."""
+    nx, ny = bc[0], bc[1]
+    n_u = (nx + 1) * ny
+    x_faces = np.empty((2, ny + 1))
+    centres = np.empty(ny)
+    bottom, top = not _v_is_dirichlet(0, bc), not _v_is_dirichlet(ny, bc)
+    _v_corner_faces(V, v_x, 0, limiter, x_faces[0])
+    for i in range(nx):
+        west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
+        _v_corner_faces(V, v_x, i + 1, limiter, east)
+        _v_centre_faces(V, v_y, i, limiter, centres)
+        row = out[n_u + i * (ny + 1):n_u + (i + 1) * (ny + 1)]
+        for j in range(1, ny):
+            row[j] = -(east[j] - west[j] + centres[j] - centres[j - 1])
+        row[0] = -(east[0] - west[0] + 2.0 * centres[0]) if bottom else 0.0
+        row[ny] = -(east[ny] - west[ny] - 2.0 * centres[ny - 1]) if top else 0.0
 
 
 @njit(cache=True)
-def _correction_kernel(xn, xk, bc, dx, dy, rho_u, rho_v, limiter):
-    nx, ny = bc[0], bc[1]
-    n_u = (nx + 1) * ny
-    Un, Vn = _padded(xn, bc)
-    U, V = _padded(xk, bc)
-    Ru, Rv = padded_density(rho_u, rho_v)
-    out = np.zeros(xn.size)
-    for i in range(nx + 1):
-        if not _u_is_dirichlet(i, bc):
-            for j in range(ny):
-                out[i * ny + j] = -_u_correction(i, j, Un, Vn, U, Ru, nx, dx, dy, limiter)
-    for i in range(nx):
-        for j in range(ny + 1):
-            if not _v_is_dirichlet(j, bc):
-                out[n_u + i * (ny + 1) + j] = -_v_correction(i, j, Un, Vn, V, Rv, ny, dx, dy, limiter)
-    return out
+def _correction_kernel(x, bc, faces, limiter, U, V, out):
+    _pad(x, bc, U, V)
+    _u_corrections(U, faces[0], faces[1], bc, limiter, out)
+    _v_corrections(V, faces[2], faces[3], bc, limiter, out)
 
 
 # --------------------------------------------------------------------------- assembler
@@ -570,29 +673,18 @@ def _correction_kernel(xn, xk, bc, dx, dy, rho_u, rho_v, limiter):
 class MomentumOperator:
     """The implicit momentum matrix of one grid and one set of boundary kinds.
 
-    The CSR pattern is built once (:meth:`__init__`); :meth:`assemble` refills the
-    values for new densities, viscosities, augmentation, transport velocity and dt.
+    The CSR pattern and the slot of every row's neighbours are built once (:meth:`__init__`);
+    :meth:`assemble` refills the values for new densities, viscosities, augmentation,
+    transport velocity, boundary values and dt.
     """
 
     def __init__(self, grid: Grid, boundary: Boundary):
         self.grid = grid
-        n = grid.n_u + grid.n_v
-        bc = boundary_arrays(grid, boundary)
-        unit = _unit_fields(grid)  # every coefficient nonzero: the full pattern
-        counts = _row_counts(n, bc, grid.dx, grid.dy, *unit)
-        self.indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(counts, out=self.indptr[1:])
-        self.indices = np.empty(self.indptr[-1], dtype=np.int64)
-        self._fill(bc, *unit)
-        self.dirichlet = _dirichlet_rows(grid, bc)
-        self.diagonal_slots = _diagonal_slots(self.indptr, self.indices)
-
-    def _fill(self, bc, xn, rho_u, rho_v, mu_c, mu_corner, r, dt):
-        data = np.empty(self.indices.size)
-        const = np.empty(self.indptr.size - 1)
-        _fill_csr(self.indptr, self.indices, data, const, bc, self.grid.dx, self.grid.dy,
-                  xn, rho_u, rho_v, mu_c, mu_corner, r, dt)
-        return data, const
+        nx, ny, kinds, normal, tangential = boundary_arrays(grid, boundary)
+        unit = (nx, ny, kinds, np.ones_like(normal), np.ones_like(tangential))
+        self.indptr, self.indices, self._slots, self._scales, self._ghosts = _stencil_pattern(unit)
+        self.dirichlet = _dirichlet_rows(grid, unit)
+        self.diagonal_slots = self.indptr[:-1] + self._slots[:, P]
 
     def assemble(self, boundary: Boundary, u_n, v_n, rho_u, rho_v, mu_c, mu_corner, r, dt, penalty=None):
         """``(A, b)``: the CSR matrix and the boundary part of the right-hand side.
@@ -602,9 +694,12 @@ class MomentumOperator:
         ``penalty`` (packed, ≥ 0, zero on Dirichlet rows) is added to the diagonal:
         the implicit Brinkman term λ u of fixed solids (Angot, Bruneau & Fabrie 1999).
         """
-        bc = boundary_arrays(self.grid, boundary)
-        xn = self.grid.pack(u_n, v_n)
-        data, const = self._fill(bc, xn, *(_f64(a) for a in (rho_u, rho_v, mu_c, mu_corner, r)), float(dt))
+        grid = self.grid
+        data = np.zeros(self.indices.size)
+        const = np.empty(self.indptr.size - 1)
+        _fill_csr(self.indptr, self._slots, self._scales, self._ghosts, data, const, boundary_arrays(grid, boundary),
+                  grid.dx, grid.dy, grid.pack(u_n, v_n), *(_f64(a) for a in (rho_u, rho_v, mu_c, mu_corner, r)),
+                  float(dt))
         if penalty is not None:
             data[self.diagonal_slots] += np.where(self.dirichlet, 0.0, penalty)
         n = const.size
@@ -613,17 +708,36 @@ class MomentumOperator:
         return matrix, const
 
 
-def convection_correction(grid: Grid, boundary: Boundary, x_transport, x_values, rho_u, rho_v, limiter: str):
-    """Deferred-correction right-hand side: upwind minus TVD convective flux, packed.
+class ConvectionCorrection:
+    """The deferred-correction right-hand side of one step: upwind minus TVD convective flux, packed.
 
-    ``x_transport`` (u^n, packed) carries, ``x_values`` (the latest iterate) is carried.
-    Returns zeros for ``limiter="upwind"``.
+    The transport velocity (u^n, packed) and the densities are fixed within a step, so each
+    face's transport velocity and mass-flux coefficient are computed once
+    (:func:`_correction_fluxes`); a call limits the face values of an iterate, in padded
+    buffers kept for the step. Zeros for ``limiter="upwind"``.
     """
-    code = LIMITERS[limiter]
-    if code == 0:
-        return np.zeros(x_values.size)
-    return _correction_kernel(x_transport, x_values, boundary_arrays(grid, boundary), grid.dx, grid.dy,
-                              _f64(rho_u), _f64(rho_v), code)
+
+    def __init__(self, grid: Grid, boundary: Boundary, x_transport, rho_u, rho_v, limiter: str):
+        self.size = x_transport.size
+        self.limiter = LIMITERS[limiter]
+        if self.limiter:
+            self.bc = boundary_arrays(grid, boundary)
+            self.faces = _correction_fluxes(_f64(x_transport), self.bc, grid.dx, grid.dy, _f64(rho_u), _f64(rho_v))
+            self._padded = np.empty((grid.nx + 5, grid.ny + 4)), np.empty((grid.nx + 4, grid.ny + 5))
+
+    def __call__(self, x_values, out: np.ndarray | None = None) -> np.ndarray:
+        """The correction of ``x_values`` (packed), into ``out`` when given."""
+        out = np.empty(self.size) if out is None else out
+        if self.limiter:
+            _correction_kernel(_f64(x_values), self.bc, self.faces, self.limiter, *self._padded, out)
+        else:
+            out[:] = 0.0
+        return out
+
+
+def convection_correction(grid: Grid, boundary: Boundary, x_transport, x_values, rho_u, rho_v, limiter: str):
+    """:class:`ConvectionCorrection` of ``x_values`` (carried) by ``x_transport`` (carrying)."""
+    return ConvectionCorrection(grid, boundary, x_transport, rho_u, rho_v, limiter)(x_values)
 
 
 def _dirichlet_rows(grid: Grid, bc) -> np.ndarray:
@@ -631,25 +745,6 @@ def _dirichlet_rows(grid: Grid, bc) -> np.ndarray:
     u_rows = np.array([_u_is_dirichlet(i, bc) for i in range(grid.nx + 1)])
     v_rows = np.array([_v_is_dirichlet(j, bc) for j in range(grid.ny + 1)])
     return grid.pack(np.repeat(u_rows[:, None], grid.ny, axis=1), np.repeat(v_rows[None, :], grid.nx, axis=0))
-
-
-@njit(cache=True)
-def _diagonal_slots(indptr, indices):
-    """Position in the CSR data of each row's diagonal entry."""
-    n = indptr.size - 1
-    slots = np.empty(n, dtype=np.int64)
-    for row in range(n):
-        for k in range(indptr[row], indptr[row + 1]):
-            if indices[k] == row:
-                slots[row] = k
-    return slots
-
-
-def _unit_fields(grid: Grid) -> tuple:
-    """(x_n, rho_u, rho_v, mu_c, mu_corner, r, dt) placeholders for building the pattern."""
-    nx, ny = grid.nx, grid.ny
-    return (np.zeros(grid.n_u + grid.n_v), np.ones((nx + 1, ny)), np.ones((nx, ny + 1)), np.ones((nx, ny)),
-            np.ones((nx + 1, ny + 1)), np.ones((nx, ny)), 1.0)
 
 
 def _f64(a):
