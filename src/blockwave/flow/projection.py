@@ -103,7 +103,7 @@ from .multigrid import PoissonMultigrid
 from .operators import (
     LIMITERS,
     _face_correction,
-    _mirror,
+    _pad,
     _u_is_dirichlet,
     _upwind,
     _v_is_dirichlet,
@@ -138,44 +138,6 @@ def _multigrid(grid: Grid, kinds: tuple[int, ...]) -> PoissonMultigrid:
 
 
 # ----------------------------------------------------------------------------- explicit terms
-
-
-@njit(cache=True)
-def _padded_fast(u, v, bc):
-    """``operators._padded`` of ``pack(u, v)`` (two ghost layers, ``U[i + 2, j + 2] = u(i, j)``)
-    line by line: the faces copied (Dirichlet ones prescribed), clamped beyond the normal
-    boundary faces, and the tangential ghosts mirrored from them, ``s u + t`` of
-    ``operators._mirror`` as in ``operators._resolve_u``."""
-    nx, ny, kinds, normal, tangential = bc
-    U = np.empty((nx + 5, ny + 4))
-    V = np.empty((nx + 4, ny + 5))
-    for a in range(nx + 5):
-        i = min(max(a - 2, 0), nx)
-        if _u_is_dirichlet(i, bc):
-            U[a, 2:ny + 2] = normal[LEFT if i == 0 else RIGHT, :ny]
-        else:
-            U[a, 2:ny + 2] = u[i]
-        s, t = _mirror(kinds[BOTTOM], tangential[BOTTOM, i])
-        U[a, 1], U[a, 0] = s * U[a, 2] + t, s * U[a, 3] + t
-        s, t = _mirror(kinds[TOP], tangential[TOP, i])
-        U[a, ny + 2], U[a, ny + 3] = s * U[a, ny + 1] + t, s * U[a, ny] + t
-    bottom, top = _v_is_dirichlet(0, bc), _v_is_dirichlet(ny, bc)
-    for i in range(nx):
-        a = i + 2
-        V[a, 2:ny + 3] = v[i]
-        if bottom:
-            V[a, 2] = normal[BOTTOM, i]
-        if top:
-            V[a, ny + 2] = normal[TOP, i]
-        V[a, 0], V[a, 1] = V[a, 2], V[a, 2]
-        V[a, ny + 3], V[a, ny + 4] = V[a, ny + 2], V[a, ny + 2]
-    for b in range(ny + 5):
-        j = min(max(b - 2, 0), ny)
-        s, t = _mirror(kinds[LEFT], tangential[LEFT, j])
-        V[1, b], V[0, b] = s * V[2, b] + t, s * V[3, b] + t
-        s, t = _mirror(kinds[RIGHT], tangential[RIGHT, j])
-        V[nx + 2, b], V[nx + 3, b] = s * V[nx + 1, b] + t, s * V[nx, b] + t
-    return U, V
 
 
 @njit(cache=True, inline="always")
@@ -347,7 +309,8 @@ def predictor(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c,
               dt: float, limiter: str = "van-leer", penalty=None) -> tuple[np.ndarray, ...]:
     """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring."""
     bc = boundary_arrays(grid, boundary)
-    U, V = _padded_fast(_f64(u_n), _f64(v_n), bc)
+    U, V = np.empty((grid.nx + 5, grid.ny + 4)), np.empty((grid.nx + 4, grid.ny + 5))
+    _pad(grid.pack(u_n, v_n), bc, U, V)  # two ghost layers, U[i + 2, j + 2] = u(i, j)
     Ru, Rv = padded_density(_f64(rho_u), _f64(rho_v))
     shear = _corner_shear(U, V, _f64(mu_corner), grid.dx, grid.dy)
     lam_u, lam_v = _penalty_faces(grid, penalty)
