@@ -22,14 +22,16 @@ Per step n → n+1 (Δtⁿ chosen below):
 
 Time step: ``Δt = min(dt_max, cfl·min(dx/|u|max, dy/|v|max), 1.2·Δtⁿ⁻¹)``, bodies
 moving at most a quarter cell per step (the last steps split so the run lands on
-its end time). The CFL bound is the interface's: the implicit scheme has no
-stability limit, so a case without water (one fluid) steps by dt_max. The
-VOF advects with the new velocity in ``ceil(CFL / 0.5)`` sub-steps, CFL the face
-Courant number of that velocity over the whole step, so a flow that accelerates
-beyond the step's CFL costs one more VOF sweep pair, not a rejected flow step
-(rejecting and halving the step cost 14 % of the projection's flow steps on the
-dam break with obstacle at CFL 0.5, 48²). The first step
-also respects the free-fall bound ``|g|Δt² ≤ cfl·min(dx, dy)`` since the fluid at
+its end time); the projection scheme also keeps its explicit predictor's bound
+(:func:`~blockwave.flow.projection.explicit_time_step`: every momentum CV's outflow
+Courant number ≤ cfl, and the viscous limit). For the implicit scheme the CFL bound is
+the interface's accuracy (it has no stability limit), so a case without water (one
+fluid) steps by dt_max. ``cfl`` may reach 1: the VOF advects with the new velocity
+in ``ceil(CFL / 0.5)`` sub-steps, CFL the face Courant number of that velocity over
+the whole step, so a flow that accelerates beyond the step's CFL costs one more VOF
+sweep pair, not a rejected flow step (rejecting and halving the step cost 14 % of
+the projection's flow steps on the dam break with obstacle at CFL 0.5, 48²). The
+first step also respects the free-fall bound ``|g|Δt² ≤ cfl·min(dx, dy)`` since the fluid at
 rest gives no velocity scale.
 
 A run stops itself when the velocity stops being finite or exceeds a bound far
