@@ -16,9 +16,12 @@ at each size. The augmented Lagrangian factorises a coupled velocity matrix ever
 * vof, bodies: as the time loop records them; other: the rest of a step (materials
   mixing, time-step choice, bookkeeping).
 
-Measured (projection, 2 shared cores, median of 3 runs): 128 x 64 1.95e6, 256 x 128
-2.02e6, 512 x 256 1.83e6 cell-steps/s; at 512 x 256 predictor 12 %, multigrid set-up 1 %,
-CG iterations 53 %, VOF 22 %, bodies 2.5 %, other 8 %.
+Measured (2 cores, one run, 20 steps each after 3): projection 64 x 32 2.8e6, 128 x 64 1.8e6,
+256 x 128 3.5e6, 512 x 256 3.1e6, 1024 x 512 2.9e6 cell-steps/s, 6.0-8.3 multigrid iterations a
+step (bounded as the cells grow, so the cost per step is linear in the cells); at 512 x 256
+predictor 8 %, multigrid set-up 3 %, CG iterations 71 %, VOF 8 %, other 10 %. Augmented
+Lagrangian 64 x 32 1.8e5, 128 x 64 2.0e5, 256 x 128 1.3e5 cell-steps/s, 6-10 Uzawa iterations;
+at 256 x 128 factorisation 45 %, iterations 50 % (PARDISO's substitutions).
 
     .venv/bin/python benchmarks/bench_scaling.py                     # full table
     .venv/bin/python benchmarks/bench_scaling.py --sizes 512 --schemes projection
