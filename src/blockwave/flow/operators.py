@@ -569,44 +569,20 @@ def _correction_fluxes(xn, bc, dx, dy, rho_u, rho_v):
 
 
 @njit(cache=True, inline="always")
-def _u_centre_faces(U, u_x, i, limiter, out):
-    """Face terms of the x-faces of the u-CVs at the cell centres (i, j), between u(i, j) and
-    u(i + 1, j): ``m (x^TVD - x^UP)`` of :func:`_correction_fluxes` (padded U)."""
+def _line_corrections(X, coefficients, i, back, along_i, limiter, out):
+    """Face terms ``m (x^TVD - x^UP)`` of :func:`_correction_fluxes` for the faces j of column i
+    into ``out``: face j lies between the second and third of the four values
+    ``X[a + k di, b + k dj]``, k = back .. back + 3 (padded X, a = i + 2, b = j + 2), along i
+    (di, dj = 1, 0) or along j (0, 1). u-CVs: x-faces at the cell centres back = -1 along i,
+    y-faces at the corners back = -2 along j; v-CVs: x-faces at the corners back = -2 along
+    i, y-faces at the cell centres back = -1 along j."""
+    di, dj = (1, 0) if along_i else (0, 1)
     a = i + 2
     for j in range(out.size):
         b = j + 2
-        out[j] = u_x[1, i, j] * _face_correction(u_x[0, i, j], U[a - 1, b], U[a, b], U[a + 1, b], U[a + 2, b],
-                                                 limiter)
-
-
-@njit(cache=True, inline="always")
-def _u_corner_faces(U, u_y, i, limiter, out):
-    """Face terms of the y-faces of the u-CVs at the corners (i, j), between u(i, j - 1) and u(i, j)."""
-    a = i + 2
-    for j in range(out.size):
-        b = j + 2
-        out[j] = u_y[1, i, j] * _face_correction(u_y[0, i, j], U[a, b - 2], U[a, b - 1], U[a, b], U[a, b + 1],
-                                                 limiter)
-
-
-@njit(cache=True, inline="always")
-def _v_corner_faces(V, v_x, i, limiter, out):
-    """Face terms of the x-faces of the v-CVs at the corners (i, j), between v(i - 1, j) and v(i, j)."""
-    a = i + 2
-    for j in range(out.size):
-        b = j + 2
-        out[j] = v_x[1, i, j] * _face_correction(v_x[0, i, j], V[a - 2, b], V[a - 1, b], V[a, b], V[a + 1, b],
-                                                 limiter)
-
-
-@njit(cache=True, inline="always")
-def _v_centre_faces(V, v_y, i, limiter, out):
-    """Face terms of the y-faces of the v-CVs at the cell centres (i, j), between v(i, j) and v(i, j + 1)."""
-    a = i + 2
-    for j in range(out.size):
-        b = j + 2
-        out[j] = v_y[1, i, j] * _face_correction(v_y[0, i, j], V[a, b - 1], V[a, b], V[a, b + 1], V[a, b + 2],
-                                                 limiter)
+        out[j] = coefficients[1, i, j] * _face_correction(
+            coefficients[0, i, j], X[a + back * di, b + back * dj], X[a + (back + 1) * di, b + (back + 1) * dj],
+            X[a + (back + 2) * di, b + (back + 2) * dj], X[a + (back + 3) * di, b + (back + 3) * dj], limiter)
 
 
 @njit(cache=True, error_model="numpy")
@@ -621,12 +597,12 @@ def _u_corrections(U, u_x, u_y, bc, limiter, out):
     for i in range(nx + 1):
         west, east = x_faces[(i + 1) % 2], x_faces[i % 2]
         if i < nx:
-            _u_centre_faces(U, u_x, i, limiter, east)
+            _line_corrections(U, u_x, i, -1, True, limiter, east)
         row = out[i * ny:(i + 1) * ny]
         if _u_is_dirichlet(i, bc):
             row[:] = 0.0
             continue
-        _u_corner_faces(U, u_y, i, limiter, corners)
+        _line_corrections(U, u_y, i, -2, False, limiter, corners)
         if 0 < i < nx:
             for j in range(ny):
                 row[j] = -(corners[j + 1] - corners[j] + east[j] - west[j])
@@ -648,11 +624,11 @@ def _v_corrections(V, v_x, v_y, bc, limiter, out):
     x_faces = np.empty((2, ny + 1))
     centres = np.empty(ny)
     bottom, top = not _v_is_dirichlet(0, bc), not _v_is_dirichlet(ny, bc)
-    _v_corner_faces(V, v_x, 0, limiter, x_faces[0])
+    _line_corrections(V, v_x, 0, -2, True, limiter, x_faces[0])
     for i in range(nx):
         west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
-        _v_corner_faces(V, v_x, i + 1, limiter, east)
-        _v_centre_faces(V, v_y, i, limiter, centres)
+        _line_corrections(V, v_x, i + 1, -2, True, limiter, east)
+        _line_corrections(V, v_y, i, -1, False, limiter, centres)
         row = out[n_u + i * (ny + 1):n_u + (i + 1) * (ny + 1)]
         for j in range(1, ny):
             row[j] = -(east[j] - west[j] + centres[j] - centres[j - 1])
