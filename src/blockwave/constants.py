@@ -1,0 +1,23 @@
+"""Numerical constants that more than one module relies on, each defined here once.
+
+* ``DIVERGENCE_TOLERANCE``: both flow schemes stop their pressure iterations when
+  ``max|∇·u| Δt`` — the volume change of a cell in one step, relative to the cell — is at
+  most this; it keeps the water volume of the sloshing case to 1e-11 over its 2364 steps
+  (``[solver] tolerance`` overrides it).
+* ``BODY_CELL_FRACTION``: the time step lets no point of a body move more than this
+  fraction of a cell, so the rasterised bodies change smoothly from step to step and the
+  collision model's horizon (a few steps) is a known distance.
+* ``TIME_ROUNDING``: times within this fraction of a run's end time are the same instant
+  (the end itself, an output or checkpoint time), so sums of steps that miss a time by
+  round-off neither add a sliver step nor skip a snapshot.
+"""
+from __future__ import annotations
+
+DIVERGENCE_TOLERANCE = 1e-11
+BODY_CELL_FRACTION = 0.25
+TIME_ROUNDING = 1e-12
+
+
+def time_tolerance(end_time: float) -> float:
+    """The span (s) within which two times of a run ending at ``end_time`` are one instant."""
+    return TIME_ROUNDING * end_time
