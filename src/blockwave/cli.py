@@ -9,9 +9,8 @@ writes nothing and exits with status 2; a finished run exits 0 when its status i
 run in DIR from its checkpoint, with the case DIR holds (``--set time.end=...`` may give
 a later end); a folder or checkpoint it cannot use is one ``restart error: ...`` line,
 exit 2. ``plot DIR`` redraws the figures of a run from its files
-(:mod:`blockwave.output.figures`); ``plot error: ...``, exit 2, when a file is missing. ``validate two-disc [options]`` runs the paper's Fig. 5 sweep through
-the full solver (:mod:`blockwave.validation.two_disc`; its options follow the name) and
-exits 0 when every run passes.
+(:mod:`blockwave.output.figures`); ``plot error: ...``, exit 2, when a file is missing. ``validate NAME [options]`` runs one of the validations of
+:mod:`blockwave.validation` (its options follow the name) and exits 0 when it passes.
 """
 from __future__ import annotations
 
@@ -21,10 +20,10 @@ from pathlib import Path
 
 from .case import Case, CaseError, shipped_cases
 from .output.runfolder import RunFolderError
+from .validation import VALIDATIONS
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_SIGNAL_BASE = 128  # an interrupted run exits with 128 + the signal number (130: SIGINT)
-VALIDATIONS = {"two-disc": "blockwave.validation.two_disc"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -86,9 +85,9 @@ def list_cases() -> int:
 
 
 def run_validation(name: str, options: list[str]) -> int:
-    import importlib
+    from . import validation
 
-    return importlib.import_module(VALIDATIONS[name]).main(options)
+    return validation.run(name, options)
 
 
 def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: bool) -> int:

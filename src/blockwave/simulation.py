@@ -55,12 +55,14 @@ from __future__ import annotations
 import functools
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .bodies.contacts import ContactModel
+from .constants import BODY_CELL_FRACTION, time_tolerance
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
 from .flow.lagrangian import ALSettings, al_step
@@ -77,7 +79,6 @@ from .vof.advect import advect, max_cfl
 from .vof.capacity import redistribute_excess
 
 VOF_CFL_LIMIT = 0.5
-BODY_CELL_FRACTION = 0.25
 GROWTH_LIMIT = 1.2
 STALLED_STEPS_LIMIT = 20
 
@@ -114,6 +115,9 @@ class StepReport:
     max_div: float
     converged: bool
     timings: dict[str, float] = field(default_factory=dict)
+
+
+Observer = Callable[["Simulation", StepReport], None]
 
 
 class Divergence(RuntimeError):
@@ -159,6 +163,9 @@ class Simulation:
         self.wall_seconds = 0.0  # of the earlier parts of a restarted run
         self.stopped_by: int | None = None  # the signal that interrupted the run
         self._resumed_recorder: dict | None = None  # the recorder's state of a restart
+        self._observers: list[tuple[Observer, int]] = []
+        self._ended_by: str | None = None  # an observer's reason to end the run
+        self._wall_start = time.perf_counter()
 
     @classmethod
     def restart(cls, run_dir: Path | str, overrides=(), quiet: bool = False) -> "Simulation":
@@ -362,7 +369,7 @@ class Simulation:
         state.dt = dt
 
     def _check_dt(self, dt: float) -> None:
-        if dt <= 1e-12 * self.case.time.end:
+        if dt <= time_tolerance(self.case.time.end):
             raise Divergence(f"time step collapsed to {dt:.3e} s at t = {self.state.t:.6g} s")
 
     def _check_velocity(self, u: np.ndarray, v: np.ndarray) -> None:
@@ -389,6 +396,18 @@ class Simulation:
         return (i + 0.5) * grid.dx, j * grid.dy
 
     # --------------------------------------------------------------------- run
+    def observe(self, observer: Observer, every: int = 1) -> None:
+        """Call ``observer(simulation, report)`` after every ``every``-th committed step of
+        :meth:`run` (after the run's own recorder and checkpoint); an observer may end the
+        run after that step with :meth:`end_run`."""
+        if every < 1:
+            raise ValueError(f"an observer's schedule is every >= 1 steps, not {every}")
+        self._observers.append((observer, int(every)))
+
+    def end_run(self, reason: str) -> None:
+        """End :meth:`run` after the current step, ``ok``, with ``reason`` in the summary."""
+        self._ended_by = reason
+
     def run(self) -> dict:
         """Run to ``time.end`` (or on from a restart's checkpoint), writing the outputs;
         returns the summary. SIGINT or SIGTERM end it after the current step, ``interrupted``."""
@@ -397,14 +416,14 @@ class Simulation:
             recorder.start(self.state, self.solid)
         else:
             recorder.resume(self._resumed_recorder, self.state)
-        wall_start = time.perf_counter()
+        self._wall_start = time.perf_counter()
+        observers = [(recorder.after_step, 1), (functools.partial(self._checkpoint_if_due, recorder), 1),
+                     *self._observers]
         status, reason = "ok", ""
         with StopOnSignals() as stop:
             try:
-                while self.state.t < self.case.time.end * (1.0 - 1e-12) and stop.signal is None:
-                    self._step(recorder)
-                    if recorder.checkpoint_due(self.state.t):
-                        self._write_checkpoint(recorder, wall_start)
+                while self._running(stop):
+                    self._step(observers)
             except Divergence as error:
                 status, reason = "diverged", str(error)
             if status == "ok" and stop.signal is not None:
@@ -412,16 +431,24 @@ class Simulation:
                 status, reason = "interrupted", (
                     f"{stop.name} received: stopped after step {self.state.step} at t = {self.state.t:.6g} s;"
                     f" continue with: blockwave run --restart {self.out_dir}")
+            elif status == "ok" and self._ended_by is not None:
+                reason = self._ended_by
             if status != "diverged":  # before finish: a restart takes back what finish adds
-                self._write_checkpoint(recorder, wall_start)
-            wall = self.wall_seconds + time.perf_counter() - wall_start
+                self._write_checkpoint(recorder)
+            wall = self.wall_seconds + time.perf_counter() - self._wall_start
             return recorder.finish(self.state, self.solid, status, reason, wall, self.timings, self.moved_water,
                                    float(self.water_inflow[0]))
 
-    def _step(self, recorder: Recorder) -> None:
-        """One step, logged; a run whose augmented Lagrangian stalls is stopped."""
+    def _running(self, stop: StopOnSignals) -> bool:
+        end = self.case.time.end
+        return self.state.t < end - time_tolerance(end) and stop.signal is None and self._ended_by is None
+
+    def _step(self, observers) -> None:
+        """One step, handed to the observers; a run whose pressure iterations stall is stopped."""
         report = self.advance(self.next_dt())
-        recorder.record_step(self.state, report, self.current_materials, self.solid)
+        for observer, every in observers:
+            if self.state.step % every == 0:
+                observer(self, report)
         self.stalled_steps = 0 if report.converged else self.stalled_steps + 1
         if self.stalled_steps >= STALLED_STEPS_LIMIT:
             raise Divergence(
@@ -430,8 +457,12 @@ class Simulation:
                 f" for {self.stalled_steps} steps (last {report.max_div * report.dt:.3e}) at t = {self.state.t:.6g} s"
             )
 
-    def _write_checkpoint(self, recorder: Recorder, wall_start: float) -> None:
-        wall = self.wall_seconds + time.perf_counter() - wall_start
+    def _checkpoint_if_due(self, recorder: Recorder, simulation: "Simulation", report: StepReport) -> None:
+        if recorder.checkpoint_due(self.state.t):
+            self._write_checkpoint(recorder)
+
+    def _write_checkpoint(self, recorder: Recorder) -> None:
+        wall = self.wall_seconds + time.perf_counter() - self._wall_start
         write_checkpoint(self.out_dir / CHECKPOINT_FILE, self.case.to_toml(), self.state_dict(recorder, wall))
 
 

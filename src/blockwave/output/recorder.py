@@ -1,4 +1,4 @@
-"""What a run writes, on its schedules (DESIGN.md, "Outputs").
+"""What a run writes, on its schedules; the run's first observer (:meth:`Recorder.after_step`).
 
 * ``series.csv`` every step: ``t, dt, water_volume, kinetic_energy, front_x,
   max_div, iterations`` with ``water_volume = Σ C dx dy`` (m² per metre of span),
@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..bodies.contacts import COLLISION_COLUMNS
+from ..constants import time_tolerance
 from ..grid import Grid
 from .energy import ENERGY_COLUMNS, EnergyBudget
 from .figures import draw_end_figures
@@ -138,13 +139,15 @@ class Recorder:
         """Whether ``output.checkpoint_every`` asks for a checkpoint at ``t``; if so, the
         schedule moves past ``t``."""
         every = self.output.checkpoint_every
-        if every is None or t < self.next_checkpoint_time - 1e-12 * self.case.time.end:
+        if every is None or t < self.next_checkpoint_time - time_tolerance(self.case.time.end):
             return False
-        while self.next_checkpoint_time <= t + 1e-12 * self.case.time.end:
+        while self.next_checkpoint_time <= t + time_tolerance(self.case.time.end):
             self.next_checkpoint_time += every
         return True
 
-    def record_step(self, state, report, materials, solid) -> None:
+    def after_step(self, simulation, report) -> None:
+        """Log the step just committed by ``simulation`` (its observer in the run)."""
+        state, materials, solid = simulation.state, simulation.current_materials, simulation.solid
         grid = self.grid
         self.series.write(
             [
@@ -160,7 +163,7 @@ class Recorder:
         )
         self._record_gauges(state, solid)
         self._record_bodies(state)
-        if state.t >= self.next_output_time - 1e-12 * self.case.time.end:
+        if state.t >= self.next_output_time - time_tolerance(self.case.time.end):
             self._snapshot(state, solid)
         self.progress.update(state.t, report.dt, state.step)
 
@@ -203,7 +206,7 @@ class Recorder:
                         solid=solid_fraction)
         self.output_index += 1
         self.last_snapshot_step = state.step
-        while self.next_output_time <= state.t + 1e-12 * self.case.time.end:
+        while self.next_output_time <= state.t + time_tolerance(self.case.time.end):
             self.next_output_time += self.output.every
 
     def finish(self, state, solid, status: str, reason: str, wall: float, timings: dict, moved_water: float,

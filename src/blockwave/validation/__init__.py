@@ -1,1 +1,23 @@
-"""Validations that ship with the package, run by ``blockwave validate NAME``."""
+"""Validations against analytic solutions and published data, each run by
+``blockwave validate NAME [options]`` (``--help`` after the name lists its options).
+
+Every validation is a module of this package with ``main(argv) -> int`` (0 when it passes),
+registered in :data:`VALIDATIONS`; the test suite runs their quick forms, and
+:mod:`.landslide` holds the acceptance measurements read from a landslide run's folder.
+"""
+from __future__ import annotations
+
+import importlib
+
+VALIDATIONS = {
+    "two-disc": "two_disc",  # the paper's Fig. 5 sweep: two discs colliding in air
+    "dfg-cylinder": "dfg_cylinder",  # Schäfer & Turek's DFG 2D-1 channel: drag, lift, pressure drop
+    "falling-disc": "falling_disc",  # Glowinski et al.'s sedimentation of a disc
+    "water-entry": "water_entry",  # a disc dropped into water; Greenhow & Lin's cylinder entry
+    "landslide-wedge": "landslide_wedge",  # a wedge sliding into water against frictionless motion
+}
+
+
+def run(name: str, argv: list[str]) -> int:
+    """Run the validation ``name`` with its own command-line options ``argv``."""
+    return importlib.import_module(f"{__name__}.{VALIDATIONS[name]}").main(argv)

@@ -27,20 +27,14 @@ Pass: every velocity within 3 % of |V1-| of the reference, and the discs never m
 least one free identification cell between them at all times, except on tangent paths
 (y = 2R), whose surfaces touch at the tangency as the exact ones do; there, merging is what
 it is in the penalised method, rigid cells of the two discs meeting (checked every step).
-Penalised discs in air used to lock at a 2-cell gap on such a pass (D2 left at 0.19 m/s);
-the materials now keep the rigid cells of two bodies at least one cell apart
+The materials keep the rigid cells of two bodies at least one cell apart
 (:mod:`blockwave.materials`), so nothing but air acts between them.
 
 It runs ``blockwave.simulation.Simulation``, whose ``contacts`` (a
 :class:`~blockwave.bodies.contacts.ContactModel`) adds the drive force before each flow solve
-and counts the drives after it.
-
-Measured (10 cells per radius, 100 x 70 cells, dt = 2 ms, 22 runs, 453 s on one core): 22/22
-pass, every velocity after the forcing window within 0.18 % of |V1-| of the reference
-(largest: D2, e = 1, y = 0.06-0.08 m), each drive done in 1 step, >= 3 free identification
-cells between the discs; the tangent paths y = 2R within 0.14 % (D2 leaves at 1e-3 m/s; the
-discs locked and left it at 0.16-0.19 m/s before the materials kept their rigid cells
-apart). --quick (4 offsets including y = 2R, 6 cells per radius, 8 runs, 40 s): within 0.30 %.
+and counts the drives after it; :class:`ImpactWatch`, an observer of the run, takes the
+measurements after every step and ends the run once it has them. Measured results are in
+docs/measurements.md.
 
     blockwave validate two-disc --quick         # 4 offsets, 6 cells per radius
     blockwave validate two-disc                 # 11 offsets x 2 e, 10 cells per radius
@@ -56,6 +50,7 @@ import argparse
 import json
 import os
 import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -158,47 +153,65 @@ def reference_after(X: np.ndarray, V: np.ndarray, e: float):
     return V[0] - J / m1 * n, V[1] + J / m2 * n, n, True
 
 
+class ImpactWatch:
+    """The run's observer: the discs' states before the contact and after the forcing window,
+    and how close their cells come, every step; it ends the run once it has measured."""
+
+    def __init__(self, simulation: Simulation, t_contact: float, tangent: bool, settle: int):
+        self.t_contact, self.tangent, self.settle = t_contact, tangent, settle
+        self.h = simulation.grid.dx
+        self.previous = self._now(simulation)
+        self.rows_seen = 0
+        self.pre = self.end_of_window = self.post = None
+        self.settled = 0
+        self.smallest_free, self.smallest_gap = 10**6, np.inf
+        self.rigid_touch = False
+
+    @staticmethod
+    def _now(simulation: Simulation) -> dict:
+        bodies = simulation.ensemble.state
+        return {"t": simulation.state.t, "X": bodies.X.copy(), "V": bodies.V.copy()}
+
+    def __call__(self, simulation: Simulation, report) -> None:
+        before, now = self.previous, self._now(simulation)
+        self.previous = now
+        log = simulation.contacts.log
+        hit = any((row.id_a, row.id_b) == (1, 2) for row in log[self.rows_seen:])
+        self.rows_seen = len(log)
+        self.smallest_free = min(self.smallest_free, free_cells_between(simulation.solid.ident))
+        self.rigid_touch |= rigid_cells_touch(simulation.current_materials.rigid, simulation.solid.owner)
+        gap = (np.hypot(*(now["X"][1] - now["X"][0])) - 2 * R) / self.h
+        self.smallest_gap = min(self.smallest_gap, gap)
+        if self.pre is None:
+            # the step that first carries the drive; with no contact, the step that brings the
+            # discs within FAR cells, before anything acts between them
+            if (gap < FAR) if self.tangent else hit:
+                self.pre = before
+        elif self.end_of_window is None:
+            if now["t"] >= self.t_contact + TANGENT_AFTER if self.tangent else not simulation.contacts.driving:
+                self.end_of_window = now
+        else:
+            self.settled += 1
+            if self.settled >= self.settle:
+                self.post = now
+                simulation.end_run(f"two-disc: measured {self.settle} steps after the forcing window")
+
+
 def run_one(y: float, e: float, cells_per_radius: int, settle: int, detection: str = "distance") -> dict:
     started = time.perf_counter()
     case, t_contact = make_case(y, e, cells_per_radius, detection)
-    sim = Simulation(case, quiet=True)
-    contacts = sim.contacts
-    if contacts is None:
-        raise RuntimeError("Simulation has no ContactModel (blockwave.simulation must build self.contacts)")
-    state = sim.ensemble.state
-    tangent = y >= 2 * R
-    pre = post = end_of_window = None
-    settled = 0
-    smallest_free, smallest_gap = 10**6, np.inf
-    rigid_touch = False
-    h = case.grid().dx
-    while sim.state.t < case.time.end * (1 - 1e-12) and post is None:
-        X0, V0, t0 = state.X.copy(), state.V.copy(), sim.state.t
-        rows_before = len(contacts.log)
-        sim.advance(sim.next_dt())
-        hit = any((row.id_a, row.id_b) == (1, 2) for row in contacts.log[rows_before:])
-        smallest_free = min(smallest_free, free_cells_between(sim.solid.ident))
-        rigid_touch = rigid_touch or rigid_cells_touch(sim.current_materials.rigid, sim.solid.owner)
-        gap = (np.hypot(*(state.X[1] - state.X[0])) - 2 * R) / h
-        smallest_gap = min(smallest_gap, gap)
-        if pre is None:
-            # the step that first carries the drive; with no contact, the step that brings the
-            # discs within FAR cells, before anything acts between them
-            if (gap < FAR) if tangent else hit:
-                pre = {"t": t0, "X": X0, "V": V0}
-            continue
-        if end_of_window is None:
-            if sim.state.t >= t_contact + TANGENT_AFTER if tangent else not contacts.driving:
-                end_of_window = {"t": sim.state.t, "V": state.V.copy()}
-            continue
-        settled += 1
-        if settled >= settle:
-            post = {"t": sim.state.t, "V": state.V.copy()}
+    with tempfile.TemporaryDirectory() as folder:
+        sim = Simulation(case, out_dir=folder, quiet=True)
+        watch = ImpactWatch(sim, t_contact, y >= 2 * R, settle)
+        sim.observe(watch)
+        sim.run()
     wall = time.perf_counter() - started
-    rows = [row.as_dict() for row in contacts.log]
+    pre, post, end_of_window = watch.pre, watch.post, watch.end_of_window
+    rows = [row.as_dict() for row in sim.contacts.log]
     result = {"y": y, "e": e, "cells_per_radius": cells_per_radius,
-              "steps": sim.state.step, "wall_s": wall, "rows": rows, "min_free_cells": smallest_free,
-              "min_gap_cells": smallest_gap, "rigid_cells_touched": rigid_touch, "t_contact_nominal": t_contact}
+              "steps": sim.state.step, "wall_s": wall, "rows": rows, "min_free_cells": watch.smallest_free,
+              "min_gap_cells": watch.smallest_gap, "rigid_cells_touched": watch.rigid_touch,
+              "t_contact_nominal": t_contact}
     if pre is None or post is None:
         result["error"] = "no pre-contact or post-window state (no drive started, or the run ended inside it)"
         result["pass"] = False
@@ -216,7 +229,7 @@ def run_one(y: float, e: float, cells_per_radius: int, settle: int, detection: s
         "pass_velocity": max(err1, err2) <= TOLERANCE,
         # tangent paths touch at one instant, and so do the discs' identification cells: there
         # merging is the penalised cells meeting, the rest must keep a free cell between them
-        "pass_merge": not rigid_touch if tangent else smallest_free >= 1,
+        "pass_merge": not watch.rigid_touch if watch.tangent else watch.smallest_free >= 1,
     })
     result["pass"] = result["pass_velocity"] and result["pass_merge"]
     return result

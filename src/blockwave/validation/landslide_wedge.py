@@ -10,11 +10,11 @@ Published data: Heinrich, P. (1992), J. Waterway, Port, Coastal, Ocean Eng. 118(
 measured the wedge's motion and free-surface profiles; later studies reproduce them (Abadie
 et al. 2010, Coastal Eng. 57, 779-794, Figs. on the 2D wedge). Neither the paper nor a
 digitised table of its curves was found in the sources searched for this script, so nothing
-is plotted against it yet: when found, put the curves as CSV under ``validation/data/``
+is plotted against it yet: when found, put the curves as CSV under ``src/blockwave/validation/data/``
 (``t,s`` for the displacement; ``t,x,eta`` for the profiles) with their source in a header
 comment, and add them to the two panels.
 
-Usage: ``.venv/bin/python validation/landslide_wedge.py [--set domain.cells=[90,40] ...]``
+Usage: ``blockwave validate landslide-wedge [--set domain.cells=[90,40] ...]``
 """
 from __future__ import annotations
 
@@ -79,10 +79,10 @@ def plot(run_dir: Path, grid, gravity: float) -> Path:
     return target
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="blockwave validate landslide-wedge", description=__doc__.splitlines()[0])
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="case override")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     case = Case.load("landslide-wedge", args.set)
     summary = Simulation(case, out_dir=OUT).run()
     t, travel = displacement_along_slope(OUT)
@@ -92,7 +92,5 @@ def main() -> None:
         print(f"{t[k]:6.3f}  {travel[k]:9.4f}  {0.5 * 9.81 * math.sin(SLOPE) * t[k] ** 2:9.4f}")
     print(f"status {summary['status']}, energy transfer ratio {summary['energy']['energy_transfer_ratio']:.3g}")
     print(f"wrote {plot(OUT, case.grid(), -case.physics.gravity[1])}")
+    return 0 if summary["status"] == "ok" else 1
 
-
-if __name__ == "__main__":
-    main()

@@ -13,8 +13,8 @@ the initial acceleration against the inviscid value (rho_s - rho_f) g / (rho_s +
 C_a = 1 for a circular cylinder, which measures the body's effective (added) mass directly.
 A plot of v(t) goes to <out>/falling-disc-v.png.
 
-    .venv/bin/python validation/falling_disc.py --cells-per-diameter 6 12
-    .venv/bin/python validation/falling_disc.py --cells-per-diameter 6 12 --reuse   # re-analyse only
+    blockwave validate falling-disc --cells-per-diameter 6 12
+    blockwave validate falling-disc --cells-per-diameter 6 12 --reuse   # re-analyse only
 
 Reference value: the issue quotes Re_max ~ 17.3 for this set-up (Glowinski et al. 2001; Wan &
 Turek 2006); the papers themselves could not be read here, so it is printed as PUBLISHED_RE_MAX
@@ -129,7 +129,7 @@ def plot(results: list[tuple[int, dict[str, np.ndarray]]], path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="blockwave validate falling-disc", description=__doc__.splitlines()[0])
     parser.add_argument("--cells-per-diameter", type=int, nargs="+", default=[6, 12], help="resolutions (default 6 12)")
     parser.add_argument("--end", type=float, default=3.5, help="simulated time in s (default 3.5)")
     parser.add_argument("--dt-max", type=float, default=0.005, help="largest time step in s (default 0.005)")
@@ -182,6 +182,3 @@ def main(argv=None) -> int:
     print(f"v(t) plot: {figure}")
     return 0 if all(r[1]["status"] == "ok" and r[3]["finite"] for r in rows) else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -4,7 +4,7 @@ Reference (high-order): cD = 5.5795, cL = 0.010619, ΔP = 0.11752; benchmark ban
 5.57-5.59, cL 0.0104-0.0110, ΔP 0.1172-0.1176 (/work/shared/reference/dfg-cylinder-2d1.md).
 The issue's acceptance: cD within 2 %, ΔP within 3 %.
 
-Convergence study (validation/dfg_cylinder.py, face rule "touch", t = 8 s; relative errors):
+Convergence study (blockwave validate dfg-cylinder, face rule "touch", t = 8 s; relative errors):
 
     D/dx    cells       cD        ΔP (bilinear)
     10      220 x 41   −3.26 %   −5.97 %
@@ -34,12 +34,10 @@ measured with the machine's 2 cores shared, load 3.5):
 """
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "validation" / "dfg_cylinder.py"
+from blockwave.validation import dfg_cylinder as dfg
+
 CD_RTOL = 0.02
 DP_RTOL = 0.04
 CL_ATOL = 0.01
@@ -47,16 +45,8 @@ STEADY_RTOL = 2e-3
 END_TIME = 5.0
 
 
-def _validation_module():
-    spec = importlib.util.spec_from_file_location("dfg_cylinder", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 def test_dfg_2d1_drag_pressure_drop_and_lift_at_20_cells_per_diameter(tmp_path):
-    dfg = _validation_module()
     row = dfg.measure(20, tmp_path, overrides=[f"time.end={END_TIME}"])
     assert row["status"] == "ok"
     assert row["iters_max"] < 50

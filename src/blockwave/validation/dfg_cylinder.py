@@ -27,8 +27,8 @@ docstring ("half", "blend", "blend-diag", "segment-blend", "segment-blend-diag";
 replace the coefficient function the ensemble uses for the run; the segment ones take the
 exact fraction of each face segment inside the case's disc).
 
-    .venv/bin/python validation/dfg_cylinder.py --resolutions 10 20 30 40
-    .venv/bin/python validation/dfg_cylinder.py --resolutions 10 20 --rule mean --out out/validation/dfg-mean
+    blockwave validate dfg-cylinder --resolutions 10 20 30 40
+    blockwave validate dfg-cylinder --resolutions 10 20 --rule mean --out out/validation/dfg-mean
 """
 from __future__ import annotations
 
@@ -247,7 +247,7 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(prog="blockwave validate dfg-cylinder", description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 30, 40],
                         help="D/dx values (multiples of 10; default 10 20 30 40)")
     parser.add_argument("--out", type=Path, default=Path("out/validation/dfg"), help="output folder")
@@ -267,6 +267,3 @@ def main(argv=None) -> int:
     print(f"wrote {args.out / 'dfg.csv'} and {args.out / 'dfg_convergence.png'}")
     return 0 if all(r["status"] == "ok" for r in rows) else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())

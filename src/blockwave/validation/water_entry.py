@@ -30,9 +30,9 @@ Engrg. 265, 163-173): a 1 m wide tank, 0.3 m of water, the cylinder starting jus
 surface. It prints the penetration (y0 - y)/D against t (g/D)^(1/2), the axes of the published
 comparisons, for reading against the experimental points of those papers.
 
-    .venv/bin/python validation/water_entry.py                 # 80x80 (shipped) and 40x40
-    .venv/bin/python validation/water_entry.py --reuse         # re-analyse existing runs
-    .venv/bin/python validation/water_entry.py --reuse --greenhow-lin --gl-cells 80 160
+    blockwave validate water-entry                 # 80x80 (shipped) and 40x40
+    blockwave validate water-entry --reuse         # re-analyse existing runs
+    blockwave validate water-entry --reuse --greenhow-lin --gl-cells 80 160
 """
 from __future__ import annotations
 
@@ -201,7 +201,7 @@ def greenhow_lin(density: float, nx: int, out: Path, reuse: bool) -> tuple[dict,
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="blockwave validate water-entry", description=__doc__.splitlines()[0])
     parser.add_argument("--cells", type=int, nargs="+", default=[80, 40], help="N of the N x N grids (default 80 40)")
     parser.add_argument("--end", type=float, default=0.8, help="simulated time in s (default 0.8, the case's)")
     parser.add_argument("--out", type=Path, default=Path("out/validation/water-entry"), help="output folder")
@@ -262,6 +262,3 @@ def main(argv=None) -> int:
         ok = ok and all(summary["status"] == "ok" for _, _, summary, *_ in gl)
     return 0 if ok else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())
