@@ -1,11 +1,13 @@
-# blockwave: `make demo` runs the shipped landslide case (gauge plot and movie into out/$(CASE)/), `make test` the test suite.
-# Both create the virtual environment .venv and install the package into it first.
+# blockwave: `make demo` runs the shipped landslide case (gauge plot and movie into out/$(CASE)/),
+# `make test` the test suite; `make test-fast` skips the slow physics validations, `make lint`
+# checks style (ruff), `make format` applies it. Each creates .venv and installs the package first.
 PYTHON ?= python3
 VENV ?= .venv
 CASE ?= landslide-discs
 BIN := $(VENV)/bin
+LINTED := src tests benchmarks tools
 
-.PHONY: demo test bench clean
+.PHONY: demo test test-fast lint format bench clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +20,17 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q
+
+test-fast: $(VENV)/.installed
+	$(BIN)/python -m pytest -q -m "not slow"
+
+lint: $(VENV)/.installed
+	$(BIN)/ruff check $(LINTED)
+	$(BIN)/ruff format --check $(LINTED)
+
+format: $(VENV)/.installed
+	$(BIN)/ruff check --fix $(LINTED)
+	$(BIN)/ruff format $(LINTED)
 
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/bench_core.py
