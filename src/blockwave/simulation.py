@@ -1,4 +1,4 @@
-"""The time loop: one step as DESIGN.md draws it, and the run around it.
+"""The time loop: one step, and the run around it.
 
 Per step n → n+1 (Δtⁿ chosen below):
 
@@ -7,36 +7,36 @@ Per step n → n+1 (Δtⁿ chosen below):
    the next steps, post-collision velocities, and the volume force that drives the
    bodies to them (:mod:`blockwave.bodies.contacts`);
 2. materials: ρ, μ on cells, faces and corners from Cⁿ and the solids, with the
-   penalty viscosity in the bodies;
-3. flow: the augmented-Lagrangian step of the paper, eq. (4) as corrected in
-   DESIGN.md, with the body force ρ_f g + b on every face (b the collision
-   drive) and the Brinkman term that holds fixed obstacles;
+   penalty viscosity in the bodies (:mod:`blockwave.materials`);
+3. flow: one step of the case's flow scheme (:mod:`blockwave.flow.scheme`: the
+   paper's augmented Lagrangian or the projection), with the body force ρ_f g + b on
+   every face (b the collision drive) and the Brinkman term that holds fixed
+   obstacles; the scheme then does what it does with the rigid bodies inside it;
 4. kinematics: the bodies take the rigid motion of the new flow in their cells and
    move; their force, torque and deformation are measured;
 5. vof: the water fraction advected by the new, divergence-free velocity
-   (Weymouth–Yue split PLIC, face CFL ≤ 0.5: the step is split into as many
-   VOF sub-steps as that needs) within the room the solids leave,
-   water pushed out by a moving body moved to its neighbours, never destroyed;
-6. output: series, gauges, bodies (every step), fields and frames (every
-   ``output.every`` seconds of simulated time).
+   (Weymouth–Yue split PLIC in as many sub-steps as keep their face Courant number
+   ≤ 0.5) within the room the solids leave, water pushed out by a moving body moved
+   to its neighbours, never destroyed;
+6. observers (:meth:`Simulation.observe`): the recorder (series, gauges, bodies,
+   collisions every step; fields and frames every ``output.every`` s), the checkpoint
+   schedule, then any observer a caller attached (a validation's measurements).
 
-Time step: ``Δt = min(dt_max, cfl·min(dx/|u|max, dy/|v|max), 1.2·Δtⁿ⁻¹)``, bodies
-moving at most a quarter cell per step (the last steps split so the run lands on
-its end time); the projection scheme also keeps its explicit predictor's bound
-(:func:`~blockwave.flow.projection.explicit_time_step`: every momentum CV's outflow
-Courant number ≤ cfl, and the viscous limit). For the implicit scheme the CFL bound is
-the interface's accuracy (it has no stability limit), so a case without water (one
-fluid) steps by dt_max. ``cfl`` may reach 1: the VOF advects with the new velocity
-in ``ceil(CFL / 0.5)`` sub-steps, CFL the face Courant number of that velocity over
-the whole step, so a flow that accelerates beyond the step's CFL costs one more VOF
-sweep pair, not a rejected flow step (rejecting and halving the step cost 14 % of
-the projection's flow steps on the dam break with obstacle at CFL 0.5, 48²). The
-first step also respects the free-fall bound ``|g|Δt² ≤ cfl·min(dx, dy)`` since the fluid at
-rest gives no velocity scale.
+Time step: ``Δt = min(dt_max, cfl·min(dx/|u|max, dy/|v|max), 1.2·Δtⁿ⁻¹)``, no point of
+a body moving more than a quarter cell per step, and the scheme's own bound (the
+projection's explicit predictor: every momentum CV's outflow Courant number ≤ cfl and
+the viscous limit; none for the implicit scheme); the last steps are split so the run
+lands on its end time. For the implicit scheme the CFL bound is the interface's
+accuracy, so a case without water (one fluid) steps by dt_max. ``cfl`` may reach 1:
+the VOF advects with the new velocity in ``ceil(CFL / 0.5)`` sub-steps, CFL the face
+Courant number of that velocity over the whole step, so a flow that accelerates beyond
+the step's CFL costs one more VOF sweep pair, not a rejected flow step. The first step
+also respects the free-fall bound ``|g|Δt² ≤ cfl·min(dx, dy)`` since the fluid at rest
+gives no velocity scale.
 
 A run stops itself when the velocity stops being finite or exceeds a bound far
 above any physical speed of the case, when the step falls below 1e-12 of the end
-time, or when the augmented Lagrangian fails to converge for 20 consecutive
+time, or when the scheme's pressure iterations fail to converge for 20 consecutive
 steps; it then writes ``status: "diverged"`` with the reason and keeps the last
 good state in ``fields``.
 
@@ -234,10 +234,8 @@ class Simulation:
         a face whose density rho_f holds the body mass m_k = f_k rho_k (f_k the body's face
         fraction, the mean of the two cells', as in the face density) takes the
         mass-weighted mean ``(m_k U_k + (rho_f - m_k) u_fluid) / rho_f``, so that the
-        faces carry exactly each body's momentum M U and the fluid's. Setting only the
-        faces a body holds half of lost the momentum of its rim faces in the first step,
-        where the rigid cells (materials.py) take the momentum-weighted mean: 15 % of a
-        disc's speed at 3 cells per radius in air, 8.5 % at 6."""
+        faces carry exactly each body's momentum M U and the fluid's, rim faces included
+        (the rigid cells, :mod:`blockwave.materials`, then take the momentum-weighted mean)."""
         state, density = self.ensemble.state, self.ensemble.density
         (xu, yu), (xv, yv) = self.grid.u_points(), self.grid.v_points()
         for k, footprint in enumerate(solid.footprints):
