@@ -1,5 +1,5 @@
 """Scaling of both flow schemes on the dam break: cell-steps per second, iterations per
-step and the time split per stage, from 64 x 32 to 1024 x 512 cells (issue 5, point 4).
+step and the time split per stage, from 64 x 32 to 1024 x 512 cells.
 
 The shipped dam-break case (5a x 2.5a tank, so nx = 2 ny and square cells) is run for
 ``--warmup`` steps (compilation, first steps from rest), then ``--steps`` timed steps,

@@ -8,7 +8,7 @@ dt_max = 0.2 s to t = 8 s) at D/dx = n for each ``--resolutions`` n, i.e. cells
 
 * cD = 2 F_x / (ρ U² D), cL = 2 F_y / (ρ U² D), U = 0.2 m/s (mean inflow), D = 0.1 m, with
   F the force on the obstacle logged in bodies.csv (the momentum the Brinkman term takes
-  out of the fluid, ``F = Σ_f λ_f u_f dV``, :func:`blockwave.bodies.penalty.brinkman_force`);
+  out of the fluid, ``F = Σ_f λ_f u_f dV``, :func:`~blockwave.bodies.brinkman.brinkman_force`);
 * ΔP = p(0.15, 0.2) − p(0.25, 0.2), bilinear interpolation of the cell-centred pressure
   (the benchmark's definition, used for the acceptance); and, as a diagnostic, ``ΔP_fluid``:
   the same points reached by linear extrapolation along y = 0.2 from the two nearest cell
@@ -21,8 +21,8 @@ dt_max = 0.2 s to t = 8 s) at D/dx = n for each ``--resolutions`` n, i.e. cells
 Writes ``dfg.csv`` (one row per resolution), ``dfg_convergence.png`` (errors against D/dx)
 and each run's outputs under ``runs/`` in ``--out`` (default out/validation/dfg), and
 prints the table. ``--rule`` selects the face rule of the Brinkman coefficients: "touch"
-(the default of :func:`~blockwave.bodies.penalty.brinkman_coefficients`), "mean" (the
-former default), or one of the variants kept here only to reproduce the evidence in that
+(the default of :func:`~blockwave.bodies.penalty.brinkman_coefficients`), "mean" (the mean
+of the two cells' fractions), or one of the variants kept here only to reproduce the evidence in that
 docstring ("half", "blend", "blend-diag", "segment-blend", "segment-blend-diag"; they
 replace the coefficient function the ensemble uses for the run; the segment ones take the
 exact fraction of each face segment inside the case's disc).

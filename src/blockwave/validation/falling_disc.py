@@ -16,17 +16,10 @@ A plot of v(t) goes to <out>/falling-disc-v.png.
     blockwave validate falling-disc --cells-per-diameter 6 12
     blockwave validate falling-disc --cells-per-diameter 6 12 --reuse   # re-analyse only
 
-Reference value: the issue quotes Re_max ~ 17.3 for this set-up (Glowinski et al. 2001; Wan &
-Turek 2006); the papers themselves could not be read here, so it is printed as PUBLISHED_RE_MAX
-without its definition checked. Read as U d / nu it gives U = 0.69 cm/s, which needs a drag
-coefficient C_D = (pi/2)(rho_s/rho_f - 1) g d / U^2 ~ 8, three times a cylinder's C_D ~ 2.4 at
-Re = 17; read as U r / nu (Re_d = 34.6, U = 1.38 cm/s) it needs C_D ~ 2, as a cylinder at Re 35.
-Measured here (dt_max = 0.005 s, t = 0-3 s): plateau speed (2-3 s) 1.313 cm/s at 6 cells per
-diameter, 1.342 at 12 (-2.1 %; Re_d 32.8, 33.5), maximum 1.333 / 1.348 cm/s (Re_d 33.3 / 33.7,
-U r / nu = 16.9 against the quoted 17.3). The drag coefficient this implies,
-C_D = (pi/2)(rho_s/rho_f - 1) g d / U^2 = 2.1, is a cylinder's at Re ~ 34 with the channel's
-blockage d/W = 1/8. (With every cut cell rigid, the former viscosity rule, the two resolutions
-gave 1.047 and 1.200 cm/s, 13 % apart.)
+Reference value: Re_max ~ 17.3 for this set-up (Glowinski et al. 2001; Wan & Turek 2006),
+printed as PUBLISHED_RE_MAX; the papers could not be read here, so whether it is built on the
+diameter or the radius is not checked (U d / nu = 17.3 needs a drag coefficient three times a
+cylinder's, U r / nu = 17.3 a cylinder's). The measured speeds are in docs/measurements.md.
 """
 from __future__ import annotations
 

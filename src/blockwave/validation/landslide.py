@@ -1,4 +1,4 @@
-"""Acceptance measurements of a landslide run (issue 6), from its output folder.
+"""Acceptance measurements of a landslide run, read from its output folder.
 
 From ``case.toml``, ``bodies.csv``, ``gauges.csv`` and ``summary.json`` of a finished run of
 a case with disc bodies and polygon obstacles (``landslide-discs``):
