@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from blockwave.expressions import CaseError, compile_expression
+from blockwave.case import CaseError
+from blockwave.case.expressions import compile_expression
 
 XY = ("x", "y")
 

@@ -33,8 +33,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..case import Case, CaseError
-from ..expressions import format_value
+from ..case import Case, CaseError, format_value
 from .runfolder import RunFolderError
 from .series import replace_readable
 
@@ -165,7 +164,7 @@ def _first_difference(saved, given, key: str):
         return None
     is_tables = isinstance(saved, list) and saved and all(isinstance(item, dict) for item in saved)
     if is_tables and isinstance(given, list) and len(saved) == len(given):
-        for index, (a, b) in enumerate(zip(saved, given)):
+        for index, (a, b) in enumerate(zip(saved, given, strict=True)):
             found = _first_difference(a, b, f"{key}.{index}")
             if found is not None:
                 return found

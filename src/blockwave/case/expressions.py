@@ -26,11 +26,12 @@ from __future__ import annotations
 
 import ast
 import functools
-import json
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from .errors import CaseError
 
 MAX_TEXT_LENGTH = 2000
 
@@ -74,40 +75,6 @@ REFUSED_NODE_NAMES = {
 }
 
 
-def format_value(value) -> str:
-    """A value as a TOML file would spell it, on one line (also used to write cases)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(format_value(item) for item in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{key} = {format_value(item)}" for key, item in value.items()) + " }"
-    return " ".join(repr(value).split())
-
-
-class CaseError(ValueError):
-    """An invalid case, as one line: ``case error: <key> = <value>: <what is allowed>``.
-
-    ``value`` may be omitted (``case error: <key>: <what is allowed>``), e.g. for
-    a missing key or a file that does not parse. Further problems (``more``) are
-    appended to the same line, separated by ``; ``.
-    """
-
-    NO_VALUE = object()
-
-    def __init__(self, key: str, value=NO_VALUE, allowed: str = "", more: tuple["CaseError", ...] = ()):
-        self.key, self.value, self.allowed = key, value, allowed
-        shown = "" if value is CaseError.NO_VALUE else f" = {format_value(value)}"
-        self.problem = " ".join(f"{key}{shown}: {allowed}".split())
-        super().__init__("case error: " + "; ".join(error.problem for error in (self, *more)))
-
-
 def allowed_text(variables: tuple[str, ...]) -> str:
     """What the language accepts, for error messages."""
     names = ", ".join((*variables, *CONSTANTS))
@@ -140,7 +107,7 @@ class Expression:
         missing = set(self.variables) - set(arrays)
         if missing:
             raise TypeError(f"expression {self.text!r} needs values for {sorted(missing)}")
-        values = dict(zip(arrays, np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays.values()))))
+        values = dict(zip(arrays, np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays.values())), strict=True))
         shape = np.broadcast_shapes(*(v.shape for v in values.values()))
         with np.errstate(all="ignore"):
             result = _evaluate(self.tree, values)
@@ -253,7 +220,7 @@ def _evaluate(node: ast.expr, values: dict[str, np.ndarray]):
 
 def _evaluate_comparison(node: ast.Compare, values: dict[str, np.ndarray]):
     operands = [_evaluate(child, values) for child in (node.left, *node.comparators)]
-    results = [COMPARISONS[type(op)](a, b) for op, a, b in zip(node.ops, operands, operands[1:])]
+    results = [COMPARISONS[type(op)](a, b) for op, a, b in zip(node.ops, operands, operands[1:], strict=False)]
     return functools.reduce(np.logical_and, results)
 
 

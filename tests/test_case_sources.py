@@ -1,0 +1,31 @@
+"""Case sources: shipped cases, case files, TOML syntax errors."""
+
+import pytest
+from case_texts import MINIMAL, error_of
+
+from blockwave.case import Case, CaseError, shipped_cases
+
+
+def test_every_shipped_case_loads_and_has_a_description():
+    cases = shipped_cases()
+    assert "dam-break" in cases
+    for name, description in cases.items():
+        assert Case.load(name).name == name
+        assert description and "\n" not in description
+
+
+def test_load_from_a_path(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(MINIMAL)
+    assert Case.load(path).name == "minimal"
+    assert Case.load(str(path), ["time.end=2"]).time.end == 2.0
+
+
+def test_unknown_source_lists_the_shipped_cases():
+    with pytest.raises(CaseError, match=r'case = "no-such-case": no such case file.*dam-break'):
+        Case.load("no-such-case")
+
+
+def test_toml_syntax_error_gives_the_line():
+    assert error_of(MINIMAL + "cfl = = 0.3\n").startswith("case error: case: line 8, column 7: invalid TOML (Invalid value)")
+    assert "line 3" in error_of('name = "x"\n\nsize = \n')
