@@ -151,6 +151,7 @@ def _sweep_rows(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds
         C[n - 1, j] += inflow[j] - out + cc[n - 1, j] * dt / dx * (u - uf[n - 1, j])
 
 
+# Kept apart from _sweep_rows: one loop order for both sweeps costs 7-73 % (docs/measurements/case-vof-output.md)
 @njit(cache=True)
 def _sweep_lines(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi, edge):
     """:func:`_sweep_rows` line by line along axis 0: the memory order of the transposed

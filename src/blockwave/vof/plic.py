@@ -119,6 +119,18 @@ def cut_area(mx: float, my: float, alpha: float, x0: float, y0: float, w: float,
 
 
 @njit(cache=True)
+def _height_normal(across_lo, across_hi, along_lo, along_hi, youngs_across, youngs_along, d_across, d_along):
+    """The centred-columns normal for heights along one axis, as (across, along) components:
+    ``+-1`` along it, the slope from the two sums of cells across it (``lo`` then ``hi``
+    side), unless the Youngs normal (its components ``youngs_*``) is steeper."""
+    m_across = 0.5 * (across_lo - across_hi) * d_along / d_across
+    m_along = 1.0 if along_lo >= along_hi else -1.0
+    if abs(youngs_across) > abs(m_across) * abs(youngs_along):
+        return youngs_across, youngs_along
+    return m_across, m_along
+
+
+@njit(cache=True)
 def _block_normal(sw, w, nw, s, n, se, e, ne, dx, dy):
     """MYC normal (|mx| + |my| = 1, pointing out of the water) from the 3x3 block around a
     cell (module docstring): its eight neighbours, column i - 1, i, i + 1, each bottom up."""
@@ -126,18 +138,10 @@ def _block_normal(sw, w, nw, s, n, se, e, ne, dx, dy):
     c_b, c_t = sw + s + se, nw + n + ne
     yx = (sw + 2.0 * w + nw - se - 2.0 * e - ne) / dx
     yy = (sw + 2.0 * s + se - nw - 2.0 * n - ne) / dy
-    if abs(c_l - c_r) / dx <= abs(c_b - c_t) / dy:
-        # heights along y: my = +-1, slope from the left and right columns
-        mx = 0.5 * (c_l - c_r) * dy / dx
-        my = 1.0 if c_b >= c_t else -1.0
-        if abs(yx) > abs(mx) * abs(yy):
-            mx, my = yx, yy
-    else:
-        # heights along x: mx = +-1, slope from the bottom and top rows
-        mx = 1.0 if c_l >= c_r else -1.0
-        my = 0.5 * (c_b - c_t) * dx / dy
-        if abs(yy) > abs(my) * abs(yx):
-            mx, my = yx, yy
+    if abs(c_l - c_r) / dx <= abs(c_b - c_t) / dy:  # heights along y, slope from the columns
+        mx, my = _height_normal(c_l, c_r, c_b, c_t, yx, yy, dx, dy)
+    else:  # heights along x, slope from the rows: the same with the axes swapped
+        my, mx = _height_normal(c_b, c_t, c_l, c_r, yy, yx, dy, dx)
     norm = abs(mx) + abs(my)
     return mx / norm, my / norm
 
