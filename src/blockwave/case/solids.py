@@ -7,11 +7,12 @@ signed area and centroid are the shoelace formulas
 
     A = ½ Σ_k c_k,        centroid = Σ_k (p_k + p_{k+1}) c_k / (6 A),
 
-evaluated relative to the first vertex (small coordinates: no cancellation). A polygon must
-be non-degenerate (``|A| > 1e-12`` of its squared extent) and strictly convex: listed
-counter-clockwise, every vertex turns left (``e_k × e_{k+1} > 0`` for consecutive edges,
-beyond a relative 1e-12) and the turning angles add up to 2π (it winds around once, so a
-star is refused). A clockwise list (``A < 0``) is stored reversed. The body's centre is the
+the centroid's taken relative to the first vertex (small coordinates: no cancellation).
+A polygon must be non-degenerate, ``|A|`` above :data:`RELATIVE_TOLERANCE` times the square
+of its larger extent, and strictly convex: listed counter-clockwise, every vertex turns
+left (``e_k × e_{k+1}`` above :data:`RELATIVE_TOLERANCE` times ``|e_k| |e_{k+1}|`` for
+consecutive edges) and the turning angles add up to 2π (it winds around once, so a star is
+refused). A clockwise list (``A < 0``) is stored reversed. The body's centre is the
 centroid, and ``angle`` turns the polygon about it. A moving body adds its density, initial
 velocity and spin, and may override the case's coefficient of restitution.
 """
@@ -24,6 +25,8 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from .section import Pair, Restitution, Section
+
+RELATIVE_TOLERANCE = 1e-12  # of the polygon checks: area against extent², cross products against edge lengths
 
 
 class Disc(Section):
@@ -55,7 +58,7 @@ class Polygon(Section):
         points = np.asarray(vertices, dtype=float)
         area = _signed_area(points)
         scale = np.ptp(points, axis=0).max()
-        if abs(area) <= 1e-12 * scale**2:
+        if abs(area) <= RELATIVE_TOLERANCE * scale**2:
             raise ValueError("the polygon is degenerate (zero area)")
         if area < 0:
             points = points[::-1]
@@ -106,7 +109,7 @@ def _strictly_convex(points: np.ndarray) -> bool:
     cross = edges[:, 0] * following[:, 1] - edges[:, 1] * following[:, 0]
     dot = np.sum(edges * following, axis=1)
     lengths = np.linalg.norm(edges, axis=1) * np.linalg.norm(following, axis=1)
-    if np.any(lengths == 0) or np.any(cross <= 1e-12 * lengths):
+    if np.any(lengths == 0) or np.any(cross <= RELATIVE_TOLERANCE * lengths):
         return False
     return abs(np.arctan2(cross, dot).sum() - 2 * math.pi) < 1e-6
 
