@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from blockwave.case import Case, CaseError
-from blockwave.output.checkpoint import FORMAT_VERSION, check_restartable, read_checkpoint, write_checkpoint
+from blockwave.output.checkpoint import (
+    FORMAT_VERSION,
+    check_restartable,
+    read_checkpoint,
+    write_checkpoint,
+)
 from blockwave.output.runfolder import RunFolderError
 
 CASE = 'name = "x"\n[domain]\nsize = [1.0, 1.0]\ncells = [8, 8]\n[time]\nend = 0.1\n'

@@ -46,8 +46,12 @@ def test_flat_surface_reads_its_height_everywhere():
     np.testing.assert_allclose(surface_heights(GRID, C, xs), h, rtol=0, atol=TOL)
 
 
+def ramp(x):
+    """A sloping surface: 0.2 m at x = 0 to 0.8 m at x = 2."""
+    return 0.2 + 0.3 * np.asarray(x, float)
+
+
 def test_linear_ramp_is_reproduced_exactly_between_centres():
-    ramp = lambda x: 0.2 + 0.3 * np.asarray(x, float)  # 0.2 m at x = 0 to 0.8 m at x = 2
     C = fraction_below(GRID, ramp)
     xs = np.array([GRID.xc[0], 0.333, 1.0, 1.777, GRID.xc[-1]])
     np.testing.assert_allclose(surface_heights(GRID, C, xs), ramp(xs), rtol=0, atol=TOL)
@@ -72,7 +76,6 @@ def test_solid_under_the_surface_counts_and_solid_in_the_air_does_not():
 
 
 def test_gauges_beyond_the_first_and_last_centre_are_clamped():
-    ramp = lambda x: 0.2 + 0.3 * np.asarray(x, float)
     C = fraction_below(GRID, ramp)
     heights = surface_heights(GRID, C, [0.0, GRID.lx])
     np.testing.assert_allclose(heights, ramp([GRID.xc[0], GRID.xc[-1]]), rtol=0, atol=TOL)

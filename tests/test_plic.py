@@ -6,8 +6,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from blockwave.vof.plic import (_unit_alpha, _unit_normal, area_fraction, cut_area, fill_lines, line_alpha,
-                                myc_normal, reconstruct)
+from blockwave.vof.plic import (
+    _unit_alpha,
+    _unit_normal,
+    area_fraction,
+    cut_area,
+    fill_lines,
+    line_alpha,
+    myc_normal,
+    reconstruct,
+)
 
 
 def clipped_area(mx, my, alpha, x0, y0, w, h):
@@ -78,7 +86,7 @@ def test_strips_partition_the_cell():
     mx, my, dx, dy = -0.3, 0.7, 0.8, 1.3
     alpha = line_alpha(mx, my, 0.37, dx, dy)
     edges = np.linspace(0.0, dx, 7)
-    total = sum(cut_area(mx, my, alpha, a, 0.0, b - a, dy) for a, b in zip(edges[:-1], edges[1:]))
+    total = sum(cut_area(mx, my, alpha, a, 0.0, b - a, dy) for a, b in zip(edges[:-1], edges[1:], strict=True))
     assert total == pytest.approx(0.37 * dx * dy, abs=1e-15)  # six sums of O(0.1) areas
 
 
@@ -155,7 +163,7 @@ def test_mixed_only_lines_are_those_of_reconstruct():
     partial = [np.full_like(C, np.nan) for _ in range(3)]
     fill_lines(C, 0.5, 0.25, *partial, True)
     mixed = (C > 0.0) & (C < 1.0)
-    for full, part in zip(lines, partial):
+    for full, part in zip(lines, partial, strict=True):
         assert np.array_equal(full[mixed], part[mixed]) and np.all(np.isnan(part[~mixed]))
 
 

@@ -11,7 +11,12 @@ import numpy as np
 import pytest
 
 from blockwave.grid import Grid
-from blockwave.output.vtk import FieldWriter, cell_centred_velocity, read_cell_data, read_pvd
+from blockwave.output.vtk import (
+    FieldWriter,
+    cell_centred_velocity,
+    read_cell_data,
+    read_pvd,
+)
 
 GRID = Grid(nx=6, ny=4, lx=0.6, ly=0.2)
 VTK_TYPES = {"Float64": "f8", "Float32": "f4", "Int64": "i8", "Int32": "i4", "UInt8": "u1"}

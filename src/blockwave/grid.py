@@ -122,7 +122,7 @@ class Boundary:
     tangential: list[np.ndarray] = field(default_factory=list)
 
     @classmethod
-    def walls(cls, grid: Grid, kinds: tuple[int, int, int, int] | list[int] = (NO_SLIP,) * 4) -> "Boundary":
+    def walls(cls, grid: Grid, kinds: tuple[int, int, int, int] | list[int] = (NO_SLIP,) * 4) -> Boundary:
         """Stationary walls (or open sides) with zero prescribed velocities."""
         normal = [np.zeros(grid.ny), np.zeros(grid.ny), np.zeros(grid.nx), np.zeros(grid.nx)]
         tangential = [np.zeros(grid.ny + 1), np.zeros(grid.ny + 1), np.zeros(grid.nx + 1), np.zeros(grid.nx + 1)]

@@ -5,8 +5,8 @@ cannot take signals and it does nothing), the first SIGINT or SIGTERM only recor
 number in :attr:`StopOnSignals.signal`: the time loop finishes the step it is in, writes
 its checkpoint and ends with ``status: "interrupted"``; the command line then exits with
 ``128 + signal number`` (130 for SIGINT, 143 for SIGTERM, the shell's convention). A second
-signal of the same kind meets the handler that was there before (Ctrl-C twice stops at
-once). The previous handlers are restored when the block ends.
+signal of the same kind meets the previous handler (Ctrl-C twice stops at once). The
+previous handlers are restored when the block ends.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ class StopOnSignals:
         self.signal: int | None = None
         self._previous: dict[int, object] = {}
 
-    def __enter__(self) -> "StopOnSignals":
+    def __enter__(self) -> StopOnSignals:
         if threading.current_thread() is threading.main_thread():
             for number in STOP_SIGNALS:
                 previous = signal.signal(number, self._handle)

@@ -166,7 +166,7 @@ class Solver(Section):
     augmentation: float = Field(default=1e4, gt=0, description="K in the per-cell augmentation r = K (ρ dx dy / dt + μ), also the pressure step r_p = r")
     limiter: Literal["van-leer", "upwind"] = Field(default="van-leer", description="convection limiter")
     linear: Literal["pardiso", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
-        default="pardiso", description="augmented-Lagrangian linear solver backend (flow/linsolve.py: measured speeds)"
+        default="pardiso", description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
     )
 
 

@@ -18,8 +18,8 @@ Which potential energy, and why. The potential energy of the water above still w
 ``h₀``); for a single-valued surface it is exactly ``½ ρ_w g ∫ η² dx`` (integrate
 ``y − h₀`` from ``h₀`` to ``h₀ + η`` in each column). The column form is the one computed:
 it needs only each column's water volume, which the VOF keeps exactly, while the area form
-with the cell-average C at the cell centre makes an O(dy²) error per surface cell (6 % for
-a wave two cells high). Splashes and overturning crests count as if stacked on their
+with the cell-average C at the cell centre makes an O(dy²) error per surface cell
+(docs/measurements/case-vof-output.md). Splashes and overturning crests count as if stacked on their
 column. ``η_i = Σ_j (C_ij − C_still,ij) dy`` with ``C_still,ij = (1 − Cs_ij) b_j``: the room
 the solids (bodies and obstacles, ``Cs`` at that step) leave in the part ``b_j`` of row j
 below ``h₀``. So a body under water is not counted as a trough, water it pushes up is
@@ -43,8 +43,8 @@ energy at impact against the wave train's energy). Bodies that never reach the w
 do not count. Caveat: the laboratory wave-train energy is measured from gauges away from
 the slide, while ``E_w`` here holds all the water, the flow around a slide still moving
 under water included, and gravity keeps working on a slide after its impact: the ratio
-can exceed 1 (measured 1.66 / 1.25 on ``landslide-discs`` at 120 x 60 / 240 x 120), an upper bound of the laboratory one. Also reported: ``E_w,max`` over the slide's largest potential-energy drop
-during the run (``slide_potential_released``), the efficiency against the released
+can exceed 1 (docs/measurements/case-vof-output.md), an upper bound of the laboratory one.
+Also reported: ``E_w,max`` over the slide's largest potential-energy drop during the run (``slide_potential_released``), the efficiency against the released
 potential energy that numerical studies of the whole generation process also quote.
 Gravity is taken along −y (``g = −g_y``) for the waves.
 """

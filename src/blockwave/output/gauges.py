@@ -9,10 +9,9 @@
   the column at least half water: the water column height (OpenFOAM's ``interfaceHeight``,
   ``∫ alpha dl``) plus the solid submerged below the surface, which displaces the water
   upwards as the water would. Without solids it is the column height; over a block resting
-  under water, or a slide passing under a gauge, it is still the surface's height (the
-  column height alone dropped by the block's chord: a disc under the landslide's near gauge
-  made it dip by 7 cm). It is exact for a single-valued surface without air pockets or
-  detached drops.
+  under water, or a slide passing under a gauge, it is still the surface's height, where the
+  column height alone drops by the block's chord. It is exact for a single-valued surface
+  without air pockets or detached drops.
 * :func:`front_position`: ``front_x`` of ``series.csv``, where the water touching
   the bottom ends (for water spreading in +x, a dam-break front).
 """
@@ -65,8 +64,8 @@ def surface_heights(grid: Grid, C: np.ndarray, xs, solid: np.ndarray | None = No
 def front_position(grid: Grid, C: np.ndarray) -> float:
     """Position of the water front along the bottom (m); 0.0 when there is none.
 
-    Let ``k`` be the largest i with ``C[k, 0] >= 0.5`` in the bottom row of cells
-    (DESIGN's definition of the front cell). The front is located to sub-cell
+    Let ``k`` be the largest i with ``C[k, 0] >= 0.5`` in the bottom row of cells: the front
+    cell, the last bottom cell at least half water. The front is located to sub-cell
     accuracy by the water lengths of that cell and of the next one:
 
         x_front = x_left_edge(k) + dx * (C[k, 0] + C[k + 1, 0])

@@ -63,7 +63,7 @@ class CsvLog:
             self._write_line(self.columns)
 
     @classmethod
-    def resume(cls, path: str | os.PathLike, columns: Sequence[str], size: int) -> "CsvLog":
+    def resume(cls, path: str | os.PathLike, columns: Sequence[str], size: int) -> CsvLog:
         """Continue the log at ``path`` from its first ``size`` bytes (its :attr:`size` at a
         checkpoint); :class:`RunFolderError` if the file is missing or shorter."""
         check_log_size(path, size)
@@ -101,7 +101,7 @@ class CsvLog:
     def close(self) -> None:
         self._file.close()
 
-    def __enter__(self) -> "CsvLog":
+    def __enter__(self) -> CsvLog:
         return self
 
     def __exit__(self, *exc_info: object) -> None:

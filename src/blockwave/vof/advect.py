@@ -23,10 +23,9 @@ when the discrete divergence of (u, v) vanishes: volume is conserved to round-of
 Boundaries: a closed side (no-slip, free-slip) passes no water. On an open or inflow
 side, water leaving the domain carries the donor cell's geometric flux. What enters an
 open side (the atmosphere, p = 0) is air, as OpenFOAM's ``inletOutlet`` atmosphere patch
-does: a zero-gradient ghost there turned the spray a dam break throws against the top into
-a source, 2.7 times the tank's water coming in through the top of a 48^2 run. What enters
-an inflow side carries the fraction of the adjacent interior cell (zero-gradient ghost),
-spread uniformly over the swept strip.
+does: spray thrown out through an open top leaves the domain and does not come back in as
+water. What enters an inflow side carries the fraction of the adjacent interior cell
+(zero-gradient ghost), spread uniformly over the swept strip.
 
 Solids (keyword ``capacity``). A cell holds water C, solid Cs and air; its capacity for
 water is ``kappa = 1 - Cs``. Two published treatments bracket what the PLIC line should see:
@@ -64,13 +63,8 @@ Cost. One compiled call (:func:`_advect`) makes both sweeps, serially. A sweep t
 face's flux and updates the cell behind it in one pass, in the memory order of its arrays
 (:func:`_sweep_rows` for x, :func:`_sweep_lines` for the transposed y), and the kernels it
 calls per face take scalars: a Numba call with array arguments pays reference counting every
-time (which had made the former two-pass ``parallel=True`` kernels, run on one thread, look
-faster than serial ones). Measured on the 2-core test machine, medians of interleaved
-repeats, ms per call, against the former code (on two threads in brackets): states of an
-88^2 dam break past an obstacle (projection scheme) 0.18 against 0.76; a wavy surface with a
-drop in a smooth vortex, with a cut-cell patch: 88^2 0.14 against 0.75 (0.62), 256x128 0.76
-against 3.6 (3.4), 512x256 3.9 against 17 (12). The new y sweep on two threads took 6-8 ms
-at every one of these sizes (thread wake-up on shared cores): the kernels stay serial.
+time. The kernels are serial: on a few shared cores, waking a second thread costs more than
+a whole sweep (docs/measurements/case-vof-output.md).
 """
 from __future__ import annotations
 
@@ -105,7 +99,7 @@ def _donor_flux(c, mx, my, alpha, uf, dt, dx, dy):
     else:
         x0 = dx - w if uf > 0.0 else 0.0
         volume = cut_area(mx, my, alpha, x0, 0.0, w, dy)
-    # np.sign(uf) * volume to the bit (numba's sign of 0, -0 and NaN is uf): 20 % off a sweep
+    # np.sign(uf) * volume to the bit (numba's sign of 0, -0 and NaN is uf), without the call
     signed = volume if uf > 0.0 else -volume if uf < 0.0 else uf * volume
     return signed / (dx * dy)
 

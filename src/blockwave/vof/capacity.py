@@ -2,9 +2,9 @@
 
 A cell holds water (fraction C), solid (Cs, rasterised exactly from the bodies every step)
 and air in the rest, so the room for water is the capacity ``kappa = 1 - Cs``. After a step
-a moving body's new Cs can overlap the advected water, ``C > kappa`` (DESIGN.md, "Water next
-to a moving solid"), and split advection through cut cells can leave small overshoots or
-round-off negatives. :func:`redistribute_excess` restores
+a moving body's new Cs can overlap the advected water, ``C > kappa`` (the body has moved into
+cells whose water the advection left in place), and split advection through cut cells can
+leave small overshoots or round-off negatives. :func:`redistribute_excess` restores
 
     0 <= C <= kappa
 
@@ -46,18 +46,15 @@ those of growing the whole reachable region first, bit for bit. Only the first s
 every cell (to find the donors); a later scan's donors are among the cells the previous one
 touched. A call thus costs a few passes over the cells plus the cells reached, typically the
 donors and one or two rings: round-off deficits and cut-cell overshoots find room next door.
-Measured on the 2-core test machine, 150 calls from an 88^2 dam break past an obstacle
-(projection scheme; deficits in 147 of them, excess in 124), medians of interleaved
-repeats: 0.06 ms per call, against 0.53 ms when each scan grew the whole region up to
-``max_radius`` before pouring. The whole region is still searched where a cluster finds no
-room (a deficit walled in by solid, an excess in a full domain).
+Where a cluster finds no room (a deficit walled in by solid, an excess in a full domain) the
+search covers the whole region it can reach within ``max_radius``.
 
-Direction. Room-proportional shares of the nearest room, along the shortest path through
-the fluid, rather than a body-normal direction: the body's cells have no room (kappa = 0)
-and the water beside it has none either (C = kappa); the only room is on the air side of the
-free surface, in partly filled cut cells, and in the cells the body has just vacated, so the
-excess goes "outward" of the body by itself, to the nearest such room, with no normal to
-estimate; within a ring the shares do not depend on the order of the cells.
+Direction. The excess takes room-proportional shares of the nearest room, along the
+shortest path through the fluid, with no direction to estimate: the body's cells have no
+room (kappa = 0) and the water beside it has none either (C = kappa); the only room is on
+the air side of the free surface, in partly filled cut cells, and in the cells the body has
+just vacated, so the excess goes "outward" of the body by itself, to the nearest such room;
+within a ring the shares do not depend on the order of the cells.
 
 Deficit. Negative C (round-off of the advection) is the same problem for ``D = -C`` with
 capacity 0, searched through the same fluid cells: the deficit ``max(-C_a, 0)`` is taken
@@ -130,9 +127,9 @@ def _clusters(C, kappa, m, label, queue, seeds, pool, count):
             pool[clusters] += C[a] - kappa[a]
             count[clusters] += 1
             for di, dj in _NEIGHBOURS_8:
-                k, l = p + di, q + dj
-                b = k * m + l
-                if 0 <= k < n and 0 <= l < m and label[b] < 0 and C[b] > kappa[b]:
+                ni, nj = p + di, q + dj
+                b = ni * m + nj
+                if 0 <= ni < n and 0 <= nj < m and label[b] < 0 and C[b] > kappa[b]:
                     label[b] = clusters
                     queue[tail] = b
                     tail += 1
@@ -153,9 +150,9 @@ def _grow_ring(passable, m, label, queue, start, end, crossing_solid):
             continue
         i, j = a // m, a % m
         for di, dj in _NEIGHBOURS:
-            k, l = i + di, j + dj
-            b = k * m + l
-            if 0 <= k < n and 0 <= l < m and label[b] < 0:
+            ni, nj = i + di, j + dj
+            b = ni * m + nj
+            if 0 <= ni < n and 0 <= nj < m and label[b] < 0:
                 label[b] = label[a]
                 queue[tail] = b
                 tail += 1

@@ -46,10 +46,8 @@ the three cells of each column. Cells beyond the domain edge repeat the edge cel
 
 Cost. :func:`fill_lines` builds the lines of all cells (:func:`reconstruct`) or of the mixed
 cells only (the advection reads no others), serially; a full or empty cell skips the
-divisions of the line constant (``a = C`` there, exactly). Measured on the 2-core test
-machine, :func:`reconstruct` of a wavy surface with a drop, medians of interleaved repeats,
-against the former kernel (``parallel=True`` run on one thread; two were slower): 88^2
-0.070 ms against 0.146, 256x128 0.44 against 0.77, 512x256 1.7 against 2.9.
+divisions of the line constant (``a = C`` there, exactly). The kernel is serial, like the
+advection's (docs/measurements/case-vof-output.md).
 """
 from __future__ import annotations
 
@@ -162,7 +160,7 @@ def fill_lines(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarr
     ``mixed_only`` of the cells with 0 < C < 1 only, leaving the others as they are.
 
     The block is gathered here rather than through :func:`myc_normal`: an array passed to a
-    kernel called per cell costs reference counting (1.5x the time of the whole loop)."""
+    kernel called per cell costs reference counting at every call."""
     n, m = C.shape
     for i in range(n):
         il, ir = max(i - 1, 0), min(i + 1, n - 1)
