@@ -46,10 +46,8 @@ the three cells of each column. Cells beyond the domain edge repeat the edge cel
 
 Cost. :func:`fill_lines` builds the lines of all cells (:func:`reconstruct`) or of the mixed
 cells only (the advection reads no others), serially; a full or empty cell skips the
-divisions of the line constant (``a = C`` there, exactly). Measured on the 2-core test
-machine, :func:`reconstruct` of a wavy surface with a drop, medians of interleaved repeats,
-against the former kernel (``parallel=True`` run on one thread; two were slower): 88^2
-0.070 ms against 0.146, 256x128 0.44 against 0.77, 512x256 1.7 against 2.9.
+divisions of the line constant (``a = C`` there, exactly). The kernel is serial, like the
+advection's (docs/measurements/case-vof-output.md).
 """
 from __future__ import annotations
 
@@ -119,6 +117,18 @@ def cut_area(mx: float, my: float, alpha: float, x0: float, y0: float, w: float,
 
 
 @njit(cache=True)
+def _height_normal(across_lo, across_hi, along_lo, along_hi, youngs_across, youngs_along, d_across, d_along):
+    """The centred-columns normal for heights along one axis, as (across, along) components:
+    ``+-1`` along it, the slope from the two sums of cells across it (``lo`` then ``hi``
+    side), unless the Youngs normal (its components ``youngs_*``) is steeper."""
+    m_across = 0.5 * (across_lo - across_hi) * d_along / d_across
+    m_along = 1.0 if along_lo >= along_hi else -1.0
+    if abs(youngs_across) > abs(m_across) * abs(youngs_along):
+        return youngs_across, youngs_along
+    return m_across, m_along
+
+
+@njit(cache=True)
 def _block_normal(sw, w, nw, s, n, se, e, ne, dx, dy):
     """MYC normal (|mx| + |my| = 1, pointing out of the water) from the 3x3 block around a
     cell (module docstring): its eight neighbours, column i - 1, i, i + 1, each bottom up."""
@@ -126,18 +136,10 @@ def _block_normal(sw, w, nw, s, n, se, e, ne, dx, dy):
     c_b, c_t = sw + s + se, nw + n + ne
     yx = (sw + 2.0 * w + nw - se - 2.0 * e - ne) / dx
     yy = (sw + 2.0 * s + se - nw - 2.0 * n - ne) / dy
-    if abs(c_l - c_r) / dx <= abs(c_b - c_t) / dy:
-        # heights along y: my = +-1, slope from the left and right columns
-        mx = 0.5 * (c_l - c_r) * dy / dx
-        my = 1.0 if c_b >= c_t else -1.0
-        if abs(yx) > abs(mx) * abs(yy):
-            mx, my = yx, yy
-    else:
-        # heights along x: mx = +-1, slope from the bottom and top rows
-        mx = 1.0 if c_l >= c_r else -1.0
-        my = 0.5 * (c_b - c_t) * dx / dy
-        if abs(yy) > abs(my) * abs(yx):
-            mx, my = yx, yy
+    if abs(c_l - c_r) / dx <= abs(c_b - c_t) / dy:  # heights along y, slope from the columns
+        mx, my = _height_normal(c_l, c_r, c_b, c_t, yx, yy, dx, dy)
+    else:  # heights along x, slope from the rows: the same with the axes swapped
+        my, mx = _height_normal(c_b, c_t, c_l, c_r, yy, yx, dy, dx)
     norm = abs(mx) + abs(my)
     return mx / norm, my / norm
 
@@ -158,7 +160,7 @@ def fill_lines(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarr
     ``mixed_only`` of the cells with 0 < C < 1 only, leaving the others as they are.
 
     The block is gathered here rather than through :func:`myc_normal`: an array passed to a
-    kernel called per cell costs reference counting (1.5x the time of the whole loop)."""
+    kernel called per cell costs reference counting at every call."""
     n, m = C.shape
     for i in range(n):
         il, ir = max(i - 1, 0), min(i + 1, n - 1)
