@@ -75,10 +75,9 @@ from .output.checkpoint import FILE_NAME as CHECKPOINT_FILE
 from .output.checkpoint import check_restartable, read_checkpoint, write_checkpoint
 from .output.recorder import Recorder
 from .output.runfolder import case_file
-from .vof.advect import advect, max_cfl
+from .vof.advect import CFL_MAX, advect, max_cfl
 from .vof.capacity import redistribute_excess
 
-VOF_CFL_LIMIT = 0.5
 GROWTH_LIMIT = 1.2
 STALLED_STEPS_LIMIT = 20
 
@@ -314,7 +313,7 @@ class Simulation:
 
     def _advect_water(self, result, solid: SolidField, room: np.ndarray, dt: float) -> np.ndarray:
         started = time.perf_counter()
-        sub_steps = max(1, math.ceil(max_cfl(result.u, result.v, dt, self.grid) / VOF_CFL_LIMIT))
+        sub_steps = max(1, math.ceil(max_cfl(result.u, result.v, dt, self.grid) / CFL_MAX))
         water = self.state.water
         for sub_step in range(sub_steps):  # the sweep order alternates from the step's parity
             water = advect(water, result.u, result.v, dt / sub_steps, self.grid, self.boundary.kinds,
