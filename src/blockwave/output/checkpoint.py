@@ -26,7 +26,6 @@ is a case that differs from the checkpoint's in anything but ``time.end``
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,7 +34,7 @@ import numpy as np
 
 from ..case import Case, CaseError, format_value
 from .runfolder import RunFolderError
-from .series import replace_readable
+from .series import replacing
 
 FILE_NAME = "checkpoint.h5"
 FORMAT_NAME = "blockwave-checkpoint"
@@ -55,20 +54,11 @@ class Checkpoint:
 
 def write_checkpoint(path: str | os.PathLike, case_text: str, state: dict) -> None:
     """Write ``state`` (owner name → state dict) and the case text to ``path`` atomically."""
-    target = Path(path)
-    fd, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        with h5py.File(temporary, "w") as handle:
-            handle.attrs.update(format=FORMAT_NAME, version=FORMAT_VERSION,
-                                time=float(state["flow"]["t"]), step=int(state["flow"]["step"]))
-            handle.create_dataset(CASE_DATASET, data=case_text)
-            _write_group(handle, state)
-        _fsync(temporary)
-        replace_readable(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    with replacing(path) as temporary, h5py.File(temporary, "w") as handle:
+        handle.attrs.update(format=FORMAT_NAME, version=FORMAT_VERSION,
+                            time=float(state["flow"]["t"]), step=int(state["flow"]["step"]))
+        handle.create_dataset(CASE_DATASET, data=case_text)
+        _write_group(handle, state)
 
 
 def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
@@ -116,14 +106,6 @@ def _read_group(group: h5py.Group) -> dict:
             value = item[()]
             out[name] = value.item() if np.ndim(value) == 0 else value
     return out
-
-
-def _fsync(path: str) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 def check_restartable(case: Case, checkpoint: Checkpoint, path: str | os.PathLike) -> None:

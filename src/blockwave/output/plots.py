@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +25,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from blockwave.grid import Grid
-from blockwave.output.series import replace_readable
+from blockwave.output.series import replacing
 from blockwave.output.vtk import cell_centred_velocity
 
 ARROWS_ACROSS = 25
@@ -51,14 +50,9 @@ def new_figure(width_in: float, height_in: float) -> Figure:
 
 def _save(figure: Figure, target: Path) -> None:
     """PNG to a temporary name beside ``target``, then renamed over it; the figure is freed."""
-    fd, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    os.close(fd)
     try:
-        figure.savefig(temporary, dpi=DPI, format="png")
-        replace_readable(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+        with replacing(target, sync=False) as temporary:
+            figure.savefig(temporary, dpi=DPI, format="png")
     finally:
         figure.clear()
 

@@ -18,12 +18,13 @@ back; strict JSON parsers do not).
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import numbers
 import os
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -119,20 +120,37 @@ def check_log_size(path: str | os.PathLike, size: int) -> None:
                              " (the run's logs must stay as the run left them)")
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Replace ``path`` by ``text`` atomically (temporary file, fsync, ``os.replace``)."""
+@contextlib.contextmanager
+def replacing(path: str | os.PathLike, sync: bool = True) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write to: when the block ends without error the
+    file is fsynced (``sync``) and renamed over ``path``, else removed, so a reader sees
+    the old file or the new one, never a part."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
+        yield Path(temporary)
+        if sync:
+            _fsync(temporary)
         replace_readable(temporary, target)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+def _fsync(path: str) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Replace ``path`` by ``text`` atomically (:func:`replacing`)."""
+    with replacing(path) as temporary:
+        temporary.write_text(text, encoding="utf-8")
 
 
 def replace_readable(temporary: str | os.PathLike, target: str | os.PathLike) -> None:
