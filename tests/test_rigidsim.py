@@ -9,7 +9,7 @@ from itertools import combinations
 import numpy as np
 import pytest
 
-from blockwave.bodies.collide import Box, Obstacle
+from blockwave.bodies.collision.partners import Box, Obstacle
 from blockwave.bodies.rigid import RigidBodies
 from blockwave.bodies.rigidsim import simulate
 

@@ -141,19 +141,10 @@ import numpy as np
 from numba import njit
 
 from ..grid import Grid
-from .collide import (
-    Box,
-    Contacts,
-    DiscObstacle,
-    Obstacle,
-    Outlines,
-    contact_gaps,
-    find_neighbours,
-    normal_speeds,
-    predict_contacts,
-    resolve_contacts,
-    touching_contacts,
-)
+from .collision.impulses import normal_speeds, resolve_contacts
+from .collision.neighbours import find_neighbours
+from .collision.partners import Box, DiscObstacle, Obstacle, Outlines
+from .collision.prediction import Contacts, contact_gaps, predict_contacts, touching_contacts
 from .forcing import VolumeForcing
 
 __all__ = ["ContactModel", "CollisionRow", "COLLISION_COLUMNS", "face_forces"]

@@ -34,14 +34,10 @@ from typing import Sequence
 
 import numpy as np
 
-from blockwave.bodies.collide import (
-    Box,
-    Obstacle,
-    candidate_pairs,
-    predict_contacts,
-    resolve_contacts,
-    touching_contacts,
-)
+from blockwave.bodies.collision.impulses import resolve_contacts
+from blockwave.bodies.collision.neighbours import candidate_pairs
+from blockwave.bodies.collision.partners import Box, Obstacle
+from blockwave.bodies.collision.prediction import predict_contacts, touching_contacts
 from blockwave.bodies.rigid import RigidBodies
 
 

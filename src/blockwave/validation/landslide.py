@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bodies.collide import Obstacle
+from ..bodies.collision.partners import Obstacle
 from ..case import Case
 
 
