@@ -7,7 +7,7 @@ rigid body; f < 1: fluid and penalty drag taking part of the push).
 import numpy as np
 import pytest
 
-from blockwave.bodies.forcing import VolumeForcing, force_on_cells
+from blockwave.bodies.collision.forcing import VolumeForcing, force_on_cells
 
 RHO, DT = 2500.0, 1e-3
 
@@ -93,3 +93,25 @@ def test_force_on_cells_is_the_rigid_motion_difference():
     # cell (2, 2) centre (0.25, 0.25): omega e_z x (0.05, 0.05) = 10 (-0.05, 0.05)
     np.testing.assert_allclose(b[2, 2], [-0.5, 0.5], atol=1e-14)
     assert np.count_nonzero(b) == 4
+
+
+def test_the_contact_models_view_counts_follows_and_reports_the_drives():
+    forcing = VolumeForcing(RHO, [0.1, 0.1])
+    V, omega = np.array([[1.0, 0.0], [0.0, 0.5]]), np.array([0.0, 1.0])
+    forcing.drive([2], V, omega, [[0.0, -1.0]], [3.0])
+    assert forcing.driving and forcing.driven.tolist() == [False, True]
+    assert forcing.is_driven(2) and not forcing.is_driven(1)
+    with pytest.raises(ValueError):
+        forcing.driven[0] = True  # a view to read, not to drive with
+    held_V, held_omega = forcing.driven_motion(V, omega)
+    np.testing.assert_array_equal(held_V, [[1.0, 0.0], [0.0, -1.0]])
+    np.testing.assert_array_equal(held_omega, [0.0, 3.0])
+    forcing.count_step()
+    assert forcing.steps_of(2) == 1 and forcing.steps_of(1) == 0
+    change = np.array([[0.0, -0.1]])
+    forcing.follow(forcing.driven, change)  # both ends of the drive move: the change it asks stays
+    np.testing.assert_array_equal(forcing.V_target[1], [0.0, -1.1])
+    np.testing.assert_array_equal(forcing.V_before[1], [0.0, 0.4])
+    mark = forcing.mark()
+    forcing.stop([2])
+    assert forcing.records_since(mark) == [(2, 1, False)] and not forcing.driving

@@ -132,8 +132,8 @@ def _polygon_body(world_vertices, velocity):
 @pytest.mark.parametrize("angle, reach", [(0.0, 0.1), (np.pi / 4, 0.1 * np.sqrt(2.0))])
 def test_a_square_meets_the_floor_by_its_outline(angle, reach):
     """A 0.2 m square falling at 1 m/s with its centre 0.3 m above the floor touches it when its
-    lowest point does: after 0.2 s flat, 0.3 - 0.1 sqrt(2) s on a corner (its bounding disc, the
-    former model, touched after 0.159 s either way). Exact to round-off: linear motion."""
+    lowest point does: after 0.2 s flat, 0.3 - 0.1 sqrt(2) s on a corner (its bounding disc would
+    touch after 0.159 s either way). Exact to round-off: linear motion."""
     bodies, outlines = _polygon_body([[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]], (0.0, -1.0))
     bodies.X[0] = (0.5, 0.3)
     bodies.angle[0] = angle

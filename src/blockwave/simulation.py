@@ -60,7 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .bodies.contacts import ContactModel
+from .bodies.collision.contact_model import ContactModel
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
 from .flow.lagrangian import ALSettings, al_step
@@ -296,7 +296,7 @@ class Simulation:
         result = self._flow_step(materials, brinkman, drive, dt)
         self._check_velocity(result.u, result.v)
         started = time.perf_counter()
-        applied = None if self.contacts is None else (self.contacts.applied_force, self.contacts.applied_torque)
+        applied = None if drive is None else (drive.body_force, drive.body_torque)
         self.ensemble.advance(solid, result.u, result.v, dt, self.gravity, brinkman, applied, rigid=materials.rigid)
         if self.contacts is not None:
             self.contacts.after_step(dt, self.state.t + dt)
@@ -322,7 +322,8 @@ class Simulation:
         return water
 
     def _collision_forces(self, solid: SolidField, dt: float):
-        """Face force densities of the collision drives, or None without bodies."""
+        """The collision drives' face force densities and loads on the bodies
+        (:class:`~blockwave.bodies.collision.face_forces.DriveForces`), or None without bodies."""
         if self.contacts is None:
             return None
         return self.contacts.forces(solid, dt, self.state.t, self.state.water)

@@ -16,7 +16,7 @@ the velocities, :meth:`RigidBodies.move` adds ``V dt`` to the centres and ``omeg
 to the angles. Applied in this order they form the semi-implicit (symplectic) Euler
 step used by :mod:`blockwave.bodies.rigidsim`; within a step the motion is then
 exactly linear, which is what the contact prediction of
-:mod:`blockwave.bodies.collide` assumes (DESIGN's corrected eq. 9).
+:mod:`blockwave.bodies.collision.prediction` assumes (eq. 9).
 """
 from __future__ import annotations
 

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bodies.contacts import COLLISION_COLUMNS
+from ..bodies.collision.log import COLLISION_COLUMNS
 from ..grid import Grid
 from .energy import ENERGY_COLUMNS, EnergyBudget
 from .figures import draw_end_figures
@@ -172,7 +172,7 @@ class Recorder:
 
     def _record_collisions(self, final: bool = False) -> None:
         if self.collisions is not None:
-            for row in self.contacts.drain(final):
+            for row in self.contacts.log.drain(final):
                 self.collisions.write(row.values())
 
     def _record_bodies(self, state) -> None:

@@ -150,3 +150,14 @@ class Outlines:
                 points[j] = corners[int(np.argmax(corners @ direction[j]))]
         return points
 
+
+def obstacles_of_case(case) -> list:
+    """The case's ``[[obstacle]]`` entries as partners (:class:`DiscObstacle` or
+    :class:`Obstacle`), ids ``n + 1 ...`` in their order."""
+    out = []
+    for entry in case.obstacle:
+        if entry.shape == "disc":
+            out.append(DiscObstacle(entry.center, entry.radius))
+        else:
+            out.append(Obstacle(entry.placed_vertices()))
+    return out

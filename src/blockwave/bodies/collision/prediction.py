@@ -59,6 +59,15 @@ class Contacts:
     def __len__(self) -> int:
         return self.a.shape[0]
 
+    def subset(self, keep) -> Contacts:
+        """The contacts selected by ``keep`` (a mask or indices)."""
+        return Contacts(self.a[keep], self.b[keep], self.time[keep], self.normal[keep], self.restitution[keep])
+
+    def joined(self, other: Contacts) -> Contacts:
+        """These contacts followed by ``other``'s."""
+        return Contacts(*(np.concatenate((getattr(self, f), getattr(other, f)))
+                          for f in ("a", "b", "time", "normal", "restitution")))
+
 
 def contact_time_quadratic(dX, dV, reach, speed_tol: float = 0.0) -> np.ndarray:
     """Time to contact of centres ``dX = X2 - X1`` closing at ``dV = V2 - V1`` (k, 2) down to

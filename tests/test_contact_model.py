@@ -1,4 +1,4 @@
-"""The collision step of the CFD loop (bodies/contacts.py), without a flow solve.
+"""The collision step of the CFD loop (bodies/collision/contact_model.py), without a flow solve.
 
 The bodies of a case (``Case.from_text`` → ``Ensemble``) are moved by a stand-in for the
 flow: each step the model's drive force is applied to the rigid body, a fraction
@@ -18,7 +18,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from blockwave.bodies.contacts import COLLISION_COLUMNS, ContactModel, face_forces
+from blockwave.bodies.collision.contact_model import ContactModel
+from blockwave.bodies.collision.face_forces import face_forces
+from blockwave.bodies.collision.log import COLLISION_COLUMNS
 from blockwave.bodies.ensemble import Ensemble
 from blockwave.case import Case
 from blockwave.simulation import Simulation
@@ -69,14 +71,14 @@ def two_discs(y: float, e: float = 1.0, detection: str = "distance", zone: int =
 
 
 def step(model: ContactModel, ensemble: Ensemble, t: float, dt: float = DT, response: float = 1.0):
-    """One step of the stand-in loop; returns the face forces it applied."""
+    """One step of the stand-in loop; returns the solid and the drives it applied."""
     solid = ensemble.rasterise()
     state = ensemble.state
-    fu, fv = model.forces(solid, dt, t)
-    state.V = state.V + response * (model.accel + model.applied_force / state.mass[:, None]) * dt
+    drive = model.forces(solid, dt, t)
+    state.V = state.V + response * (model.accel + drive.body_force / state.mass[:, None]) * dt
     state.move(dt)
     model.after_step(dt, t + dt)
-    return solid, fu, fv
+    return solid, drive
 
 
 def run(model, ensemble, steps: int, response: float = 1.0, until_rows: int | None = None):
@@ -115,7 +117,7 @@ def test_paper_contact_is_acted_on_at_the_predicted_step_with_the_paper_velociti
     V1, V2, normal, t_contact = reference(y, 1.0)
     expected = first_action_step(t_contact, approach=normal[0])
     t = 0.0
-    for n in range(expected + 1):
+    for n in range(expected + 1):  # noqa: B007 (the step it stopped at is read below)
         step(model, ensemble, t)
         t += DT
         if model.log:
@@ -146,7 +148,7 @@ def test_clearance_in_metres_sets_the_acting_gap():
     expected = first_action_step(t_contact, approach=normal[0], act_gap=2 * 0.04 + 0.75 * H)
     assert expected < first_action_step(t_contact, approach=normal[0]) - 10
     t = 0.0
-    for n in range(expected + 1):
+    for n in range(expected + 1):  # noqa: B007 (the step it stopped at is read below)
         step(model, ensemble, t)
         t += DT
         if model.log:
@@ -157,19 +159,19 @@ def test_clearance_in_metres_sets_the_acting_gap():
 def test_face_forces_integrate_to_the_momentum_change_on_the_body_cells_only():
     case, ensemble, model = two_discs(0.09, e=0.5)
     _, _, _, t_contact = reference(0.09, 0.5)
-    t, fu = 0.0, None
+    t = 0.0
     while not model.log:
         state = ensemble.state
         V_before = state.V.copy()
-        solid, fu, fv = step(model, ensemble, t)
+        solid, drive = step(model, ensemble, t)
         t += DT
     mass = ensemble.state.mass
     V_target = np.array([model.log[0].va_plus, model.log[0].vb_plus])
     expected = mass[:, None] * (V_target - V_before) / DT
     assert np.all(np.abs(expected) > 1e3)  # both discs are driven, hard
-    np.testing.assert_allclose(model.applied_force, expected, rtol=1e-10)
+    np.testing.assert_allclose(drive.body_force, expected, rtol=1e-10)
     dv = case.grid().cell_area
-    total = np.array([fu.sum(), fv.sum()]) * dv
+    total = np.array([drive.force_u.sum(), drive.force_v.sum()]) * dv
     np.testing.assert_allclose(total, expected.sum(axis=0), rtol=1e-10, atol=1e-10 * np.abs(expected).max())
     # each disc on its own: the faces of its own cells carry exactly its m ΔV / dt
     linear = ensemble.density[:, None] * (V_target - V_before) / DT
@@ -198,22 +200,6 @@ def solid_centres(solid, ensemble, V_before):
     return ensemble.state.X - ensemble.state.V * DT
 
 
-def test_spin_drive_integrates_to_the_discrete_inertia():
-    case, ensemble, _ = two_discs(0.0)
-    solid = ensemble.rasterise()
-    grid = case.grid()
-    beta = np.array([3.0e5, 0.0])
-    fu, fv, force, torque = face_forces(grid, solid.footprints, ensemble.state.X, np.zeros((2, 2)), beta)
-    xu, yu = grid.u_points()
-    xv, yv = grid.v_points()
-    cx, cy = ensemble.state.X[0]
-    face_torque = (np.sum((xv - cx) * fv) - np.sum((yu - cy) * fu)) * grid.cell_area
-    assert face_torque == pytest.approx(torque[0], rel=1e-10)  # faces keep the cells' lever arms
-    assert np.abs(force[0]).max() < 1e-9 * abs(torque[0]) / R  # a pure couple
-    inertia = ensemble.state.inertia[0] / ensemble.density[0]
-    assert torque[0] == pytest.approx(beta[0] * inertia, rel=2 * (H / R) ** 2)  # O(h²) lever arms
-
-
 @pytest.mark.parametrize("response, steps, converged", [(1.0, 1, True), (0.7, 4, True), (0.85, 3, True),
                                                         (0.1, 10, False)])
 def test_drives_stop_within_one_percent_or_after_ten_steps(response, steps, converged):
@@ -233,7 +219,7 @@ def test_log_rows_follow_the_collisions_csv_contract():
                                  "ua_plus", "va_plus", "ub_plus", "vb_plus", "steps", "t_detect")
     case, ensemble, model = two_discs(0.11, e=0.5)
     run(model, ensemble, 200, response=0.7)
-    assert model.drain() == model.log[:1] and model.drain() == []  # each row once, when final
+    assert model.log.drain() == model.log[:1] and model.log.drain() == []  # each row once, when final
     (row,) = model.log
     values = row.as_dict()
     assert list(values) == list(COLLISION_COLUMNS)
@@ -272,7 +258,7 @@ def test_discs_are_acted_on_outside_the_range_where_penalised_bodies_lock(y, clo
     _, ensemble, model = two_discs(y, e=0.0)
     t, smallest, free = 0.0, np.inf, np.inf
     for _ in range(300):
-        solid, _, _ = step(model, ensemble, t)
+        solid, _ = step(model, ensemble, t)
         t += DT
         X = ensemble.state.X
         smallest = min(smallest, np.hypot(*(X[1] - X[0])) - 2 * R)
@@ -293,13 +279,13 @@ def test_a_retried_step_recomputes_the_force_without_detecting_again():
     t = 0.0
     while True:
         solid = ensemble.rasterise()
-        fu, fv = model.forces(solid, DT, t)
+        fu, fv, _, _ = model.forces(solid, DT, t)
         if model.log:
             break
         model.after_step(DT, t + DT)
         ensemble.state.move(DT)
         t += DT
-    fu2, fv2 = model.forces(solid, DT / 2, t)  # the time loop halved the step
+    fu2, fv2, _, _ = model.forces(solid, DT / 2, t)  # the time loop halved the step
     assert len(model.log) == 1
     np.testing.assert_allclose(fu2, 2 * fu, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(fv2, 2 * fv, rtol=1e-12, atol=1e-9)
@@ -348,7 +334,7 @@ def test_walls_bounce_with_the_body_restitution_and_open_sides_are_not_walls():
     np.testing.assert_allclose(row.vb, [0, 0]) and np.testing.assert_allclose(row.vb_plus, [0, 0])
     ensemble, model = single_disc(0.3, 0.3, 0.0, 1.0)
     run(model, ensemble, 150)
-    assert model.log == []  # the top is open: the disc leaves
+    assert list(model.log) == []  # the top is open: the disc leaves
 
 
 def test_obstacles_of_the_case_are_partners_with_the_ids_after_the_bodies():
@@ -404,8 +390,7 @@ def test_a_stack_on_the_floor_stays_still_from_resting_contact():
     off the floor, 4.5 cells apart): under gravity neither moves nor jitters, to round-off, for
     500 steps, and no impact is logged. The top disc's contact is at rest under the predicted
     motion (both discs fall at g dt) and closes only once the floor holds the lower one, so
-    it must be resolved with the floor's contact; before, the top disc fell g dt every other
-    step and the stack sank into itself."""
+    it must be resolved with the floor's contact."""
     top = """
 [[body]]
 shape = "disc"
@@ -421,7 +406,7 @@ density = 2500.0
         t += DT
     assert np.abs(ensemble.state.X - X0).max() < 1e-12
     assert np.abs(ensemble.state.V).max() < 1e-12
-    assert model.log == []
+    assert list(model.log) == []
 
 
 BOUNCE = """
@@ -471,9 +456,7 @@ def test_disc_bounces_on_the_floor_with_the_restitution_ratio(tmp_path):
 def test_oblique_bounce_keeps_the_restitution_ratio_and_the_horizontal_speed(tmp_path):
     """The same disc thrown at 0.9 m/s across a 1 m box: frictionless impacts leave the
     horizontal speed alone and the vertical ratio is e. Air changes either by O(rho_a/rho_s)
-    = 5e-4, so both are held to 2 %, which the former discretisation failed (the receiving
-    face's density in the convection braked a moving body's rim: ratio -4.1 %, measured now
-    +0.17 %; horizontal speed at the second impact -0.6 %)."""
+    = 5e-4, so both are held to 2 % (docs/measurements/collisions.md has the measured values)."""
     floor = floor_impacts(tmp_path, width=1.0, nx=64, x=0.15, u=0.9)
     assert abs(floor["va"][1] / floor["va"][0] / 0.8 - 1.0) <= 0.02, floor["va"][:2]
     assert abs(floor["ua"][1] / 0.9 - 1.0) <= 0.02, floor["ua"][:2]

@@ -1,18 +1,18 @@
-"""The volume-force controller that drives colliding bodies to their post-collision motion.
+"""The volume force that drives a colliding body to its post-collision motion (eq. 21).
 
-The paper (§2.2.2, eq. 21, DESIGN.md's "Volume force") changes a penalised body's motion
-by a volume force on its cells, ``b = (V_target - V_current) / dt``, until the velocity
-is within 1 % of the target ("usually < 5 steps"), and stops it after 10 steps.
+The paper (§2.2.2, eq. 21) changes a penalised body's motion by a volume force on its
+cells, ``b = (V_target - V_current) / dt``, until the velocity is within 1 % of the target
+("usually < 5 steps"), and stops it after 10 steps.
 
-Eq. (21) is an acceleration: eq. (8) carries ``rho b``. The momentum equation of
-DESIGN.md adds ``b`` itself, a force per unit volume, so here
+Eq. (21) is an acceleration: eq. (8) carries ``rho b``. The momentum equation solved here
+adds ``b`` itself, a force per unit volume, so
 
     b(x) = rho_s [(V_target - V) + (omega_target - omega) e_z x (x - X)] / dt,
 
 the rigid-motion difference at the point ``x`` of a body with centre ``X``, times the
 solid density ``rho_s``. Over the body this is exactly the force ``m (V_target - V) / dt``
 and the torque ``I (omega_target - omega) / dt``: a body free of other forces reaches its
-target in one step. :meth:`VolumeForcing.step` returns it per body as the linear part
+target in one step. :meth:`VolumeForcing.force` returns it per body as the linear part
 ``rho_s (V_target - V) / dt`` (n, 2) and the angular part
 ``rho_s (omega_target - omega) / dt`` (n,); :func:`force_on_cells` spreads it on cells.
 
@@ -20,11 +20,10 @@ Stopping test, per driven body, with the rigid-motion error measured at the rim
 (``radius`` times the spin error):
 ``err = sqrt(|V - V_target|**2 + (r (omega - omega_target))**2) <= 1 % of
 sqrt(|V_target - V_before|**2 + (r (omega_target - omega_before))**2)``,
-the change the collision asked for. Chosen over 1 % of ``|V_target|``: a target at rest
-(the striking disc of a head-on collision between equal masses) would make that test
-``|V| <= 0`` and never pass, while the requested change is zero only when nothing is to
-be done. A drive ends when the test passes or after ``max_steps`` forced steps; each end
-is logged with the steps used.
+the change the collision asked for: it is zero only when nothing is to be done, so a
+target at rest (the striking disc of a head-on collision between equal masses) passes it,
+where a test against 1 % of ``|V_target|`` would ask for ``|V| <= 0``. A drive ends when
+the test passes or after ``max_steps`` forced steps; each end is logged with the steps used.
 """
 from __future__ import annotations
 
@@ -89,14 +88,14 @@ class VolumeForcing:
         step for the drives still active, then :meth:`force`.
         """
         self.finish(V, omega)
-        self.steps[self.active] += 1
+        self.count_step()
         return self.force(V, omega, dt)
 
     def finish(self, V: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """End (and log) the drives whose motion ``V``, ``omega`` is within ``tolerance`` of
         the target or that have used ``max_steps``; returns the ended body ids (1-based).
         Counters are left alone (a caller that forces first and tests after the flow
-        solve counts the step itself, as :class:`blockwave.bodies.contacts.ContactModel`)."""
+        solve counts the step itself, :meth:`count_step`)."""
         error = self._rigid_norm(V - self.V_target, omega - self.omega_target)
         change = self._rigid_norm(self.V_target - self.V_before, self.omega_target - self.omega_before)
         converged = self.active & (error <= self.tolerance * change)
@@ -112,6 +111,51 @@ class VolumeForcing:
             if self.active[k]:
                 self.log.append(DriveRecord(int(k) + 1, int(self.steps[k]), False))
                 self.active[k] = False
+
+    def count_step(self) -> None:
+        """One more forced step for every active drive."""
+        self.steps[self.active] += 1
+
+    def follow(self, which: np.ndarray, change: np.ndarray) -> None:
+        """Move the targets of the drives ``which`` (a mask (n,)) and the motion they started
+        from by ``change`` (rows per driven body): the body's free motion after an impact,
+        ``V+ + a (t - t_impact)``, keeps the change the drive asks for."""
+        self.V_target[which] += change
+        self.V_before[which] += change
+
+    @property
+    def driven(self) -> np.ndarray:
+        """Which bodies are being driven: a read-only mask (n,)."""
+        mask = self.active.view()
+        mask.flags.writeable = False
+        return mask
+
+    @property
+    def driving(self) -> bool:
+        """Whether any drive runs."""
+        return bool(self.active.any())
+
+    def is_driven(self, ids):
+        """Whether bodies ``ids`` (1-based, one or an array) are being driven."""
+        return self.active[np.asarray(ids, dtype=np.int64) - 1]
+
+    def steps_of(self, body: int) -> int:
+        """The forced steps the drive of ``body`` (1-based) has taken."""
+        return int(self.steps[body - 1])
+
+    def driven_motion(self, V: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The motion the bodies are held to: the targets of the active drives, ``V`` (n, 2)
+        and ``omega`` (n,) for the bodies not driven."""
+        return (np.where(self.active[:, None], self.V_target, V),
+                np.where(self.active, self.omega_target, omega))
+
+    def mark(self) -> int:
+        """A place in :attr:`log`, for :meth:`records_since`."""
+        return len(self.log)
+
+    def records_since(self, mark: int) -> list[DriveRecord]:
+        """How the drives that ended after :meth:`mark` returned ``mark`` ended, in order."""
+        return self.log[mark:]
 
     def force(self, V: np.ndarray, omega: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Force densities ``rho_s (V_target - V) / dt`` (n, 2) and ``rho_s (omega_target -

@@ -1,0 +1,62 @@
+"""A body's drive spread over the faces of its cells (bodies/collision/face_forces.py).
+
+Tolerances: the face sums against the cells' sums differ by round-off of sums of a few
+hundred terms (≈1e-15 relative), so 1e-10 has five orders of margin; the cells' torque
+against the disc's inertia differs by the O(h²) error of the cells' lever arms.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from blockwave.bodies.collision.face_forces import face_forces
+from blockwave.bodies.ensemble import Ensemble
+from blockwave.case import Case
+
+R = 0.1
+H = 0.01  # cell size of the case below
+DT = 1.9e-3
+
+TWO_DISCS = """
+name = "two-discs"
+[domain]
+size = [1.0, 0.6]
+cells = [100, 60]
+[boundary]
+left = "free-slip"
+right = "free-slip"
+bottom = "free-slip"
+top = "free-slip"
+[physics]
+gravity = [0.0, 0.0]
+[time]
+end = 1.0
+[[body]]
+shape = "disc"
+radius = 0.1
+center = [0.2, 0.2]
+density = 2500.0
+velocity = [1.0, 0.0]
+[[body]]
+shape = "disc"
+radius = 0.1
+center = [0.7, 0.2]
+density = 2500.0
+"""
+
+
+def test_spin_drive_integrates_to_the_discrete_inertia():
+    case = Case.from_text(TWO_DISCS)
+    ensemble = Ensemble(case, case.grid(), case.fluid_air.viscosity, DT)
+    solid = ensemble.rasterise()
+    grid = case.grid()
+    beta = np.array([3.0e5, 0.0])
+    fu, fv, force, torque = face_forces(grid, solid.footprints, ensemble.state.X, np.zeros((2, 2)), beta)
+    xu, yu = grid.u_points()
+    xv, yv = grid.v_points()
+    cx, cy = ensemble.state.X[0]
+    face_torque = (np.sum((xv - cx) * fv) - np.sum((yu - cy) * fu)) * grid.cell_area
+    assert face_torque == pytest.approx(torque[0], rel=1e-10)  # faces keep the cells' lever arms
+    assert np.abs(force[0]).max() < 1e-9 * abs(torque[0]) / R  # a pure couple
+    inertia = ensemble.state.inertia[0] / ensemble.density[0]
+    assert torque[0] == pytest.approx(beta[0] * inertia, rel=2 * (H / R) ** 2)  # O(h²) lever arms
