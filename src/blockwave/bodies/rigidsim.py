@@ -1,16 +1,17 @@
 """Rigid-only simulator: discs under gravity in a box with fixed convex obstacles, no fluid.
 
 This is the paper's "python routine" (§3.1: contact time by the collision test, then the
-post-collision system) grown to many bodies, and the oracle for the CFD runs: it uses
-the contact prediction and impulse code of :mod:`blockwave.bodies.collide` unchanged.
+post-collision system) grown to many bodies, and the oracle for the CFD runs: it uses the
+contact prediction (:mod:`blockwave.bodies.collision.prediction`) and the impulses
+(:mod:`blockwave.bodies.collision.impulses`) of the CFD runs unchanged.
 
 Time stepping (symplectic Euler with exact in-step events). Each step of ``dt``:
 
 1. kick: ``V += g dt`` for every body;
 2. drift with events: with the velocities now constant, motion over the step is exactly
-   linear, so the predicted contact times (DESIGN's eqs. 9-10) are exact. Move every body
+   linear, so the predicted contact times (eqs. 9-10) are exact. Move every body
    to the earliest predicted contact, resolve every contact touching at that instant
-   (gap <= ``gap_tol``) with :func:`~blockwave.bodies.collide.resolve_contacts`
+   (gap <= ``gap_tol``) with :func:`~blockwave.bodies.collision.impulses.resolve_contacts`
    (sequential two-body impacts, then the resting LCP), and repeat over what is left of
    the step until no contact is predicted in it.
 
@@ -22,15 +23,15 @@ speeds below ``speed_tol`` (default ``1e-9`` of the run's speed scale
 ``max(|V0|, |g| t_end, rest_speed)``) are round-off and ignored by the prediction, so
 that a resolved contact is not predicted again at once.
 
-The collision log holds one row per two-body impact (resting contacts are not logged):
+The impact table (:class:`ImpactTable`) holds one row per two-body impact (resting contacts are not logged):
 time, ids ``a`` and ``b`` (walls -1 left, -2 right, -3 bottom, -4 top; obstacles
 ``n + 1 ...``), the normal from ``a`` to ``b``, and both velocities before and after
 (zero for walls and obstacles).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class Trajectory:
 
 
 @dataclass
-class CollisionLog:
+class ImpactTable:
     """One row per impact (see the module docstring)."""
 
     time: np.ndarray  # (k,)
@@ -66,11 +67,11 @@ class CollisionLog:
     vb_after: np.ndarray
 
     @classmethod
-    def from_rows(cls, rows: list[tuple]) -> "CollisionLog":
+    def from_rows(cls, rows: list[tuple]) -> ImpactTable:
         """From ``(time, a, b, normal, va_before, vb_before, va_after, vb_after)`` rows."""
         if not rows:
             return cls(np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64), *(np.zeros((0, 2)) for _ in range(5)))
-        time, a, b, *vectors = zip(*rows)
+        time, a, b, *vectors = zip(*rows, strict=True)
         return cls(np.array(time), np.array(a, np.int64), np.array(b, np.int64), *(np.array(v) for v in vectors))
 
     def __len__(self) -> int:
@@ -122,7 +123,7 @@ def simulate(
     speed_tol: float | None = None,
     gap_tol: float | None = None,
     max_events: int = 10_000,
-) -> tuple[Trajectory, CollisionLog]:
+) -> tuple[Trajectory, ImpactTable]:
     """Simulate ``round(t_end / dt)`` steps from ``bodies`` (left unchanged).
 
     Defaults: ``rest_speed = 2 |g| dt``, ``speed_tol`` as in the module docstring,
@@ -145,4 +146,4 @@ def simulate(
         state.accelerate(g, dt)
         stepper.drift(state, s * dt, dt)
         X[s + 1], V[s + 1], angle[s + 1], omega[s + 1] = state.X, state.V, state.angle, state.omega
-    return Trajectory(np.arange(steps + 1) * dt, X, V, angle, omega), CollisionLog.from_rows(stepper.rows)
+    return Trajectory(np.arange(steps + 1) * dt, X, V, angle, omega), ImpactTable.from_rows(stepper.rows)
