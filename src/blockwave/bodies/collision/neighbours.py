@@ -47,6 +47,15 @@ def _marks_by_array(ident, zone_cells):
 
 
 @njit(cache=True)
+def _cell_span(centre, reach, h, n):
+    """First and last cell (of ``n``, size ``h``) along one axis whose centre may lie within
+    ``reach`` of ``centre``."""
+    first = max(int(np.floor((centre - reach) / h - 0.5)), 0)
+    last = min(int(np.ceil((centre + reach) / h - 0.5)), n - 1)
+    return first, last
+
+
+@njit(cache=True)
 def _marks_by_distance(ident, dx, dy, centres, radii, delta):
     """marks[min(k, b), max(k, b)] for each disc id k and each id b (not 0, not k) held by
     a cell whose centre lies within R_k + delta of disc k's centre."""
@@ -56,10 +65,8 @@ def _marks_by_distance(ident, dx, dy, centres, radii, delta):
     for k in range(centres.shape[0]):
         cx, cy = centres[k, 0], centres[k, 1]
         reach = radii[k] + delta
-        i0 = max(int(np.floor((cx - reach) / dx - 0.5)), 0)
-        i1 = min(int(np.ceil((cx + reach) / dx - 0.5)), nx - 1)
-        j0 = max(int(np.floor((cy - reach) / dy - 0.5)), 0)
-        j1 = min(int(np.ceil((cy + reach) / dy - 0.5)), ny - 1)
+        i0, i1 = _cell_span(cx, reach, dx, nx)
+        j0, j1 = _cell_span(cy, reach, dy, ny)
         for i in range(i0, i1 + 1):
             x = (i + 0.5) * dx - cx
             for j in range(j0, j1 + 1):
