@@ -14,39 +14,15 @@ from blockwave.bodies.ensemble import Ensemble
 from blockwave.case import Case
 
 R = 0.1
-H = 0.01  # cell size of the case below
+H = 0.01  # cell size of the case below (1.4 m by 1.0 m on 140 by 100 cells)
 DT = 1.9e-3
 
-TWO_DISCS = """
-name = "two-discs"
-[domain]
-size = [1.0, 0.6]
-cells = [100, 60]
-[boundary]
-left = "free-slip"
-right = "free-slip"
-bottom = "free-slip"
-top = "free-slip"
-[physics]
-gravity = [0.0, 0.0]
-[time]
-end = 1.0
-[[body]]
-shape = "disc"
-radius = 0.1
-center = [0.2, 0.2]
-density = 2500.0
-velocity = [1.0, 0.0]
-[[body]]
-shape = "disc"
-radius = 0.1
-center = [0.7, 0.2]
-density = 2500.0
-"""
+# The paper's two discs (R = 0.1 m, 2500 kg/m³) on cells of H
+TWO_DISCS = ("two-disc-collision", ["domain.cells=[140,100]"])
 
 
 def test_spin_drive_integrates_to_the_discrete_inertia():
-    case = Case.from_text(TWO_DISCS)
+    case = Case.load(*TWO_DISCS)
     ensemble = Ensemble(case, case.grid(), case.fluid_air.viscosity, DT)
     solid = ensemble.rasterise()
     grid = case.grid()

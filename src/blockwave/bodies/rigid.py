@@ -61,7 +61,7 @@ class RigidBodies:
         velocities=None,
         spins=None,
         restitution=1.0,
-    ) -> "RigidBodies":
+    ) -> RigidBodies:
         """Discs of given centres (n, 2), radii and density (scalars or (n,) arrays)."""
         X = np.atleast_2d(np.asarray(centres, dtype=np.float64))
         n = X.shape[0]
@@ -81,7 +81,7 @@ class RigidBodies:
         """Body ids as in the identification array: 1..n."""
         return np.arange(1, self.n + 1)
 
-    def copy(self) -> "RigidBodies":
+    def copy(self) -> RigidBodies:
         return RigidBodies(*(getattr(self, f.name).copy() for f in fields(self)))
 
     def move(self, dt: float) -> None:

@@ -154,7 +154,7 @@ class VolumeForcing:
         return len(self.log)
 
     def records_since(self, mark: int) -> list[DriveRecord]:
-        """How the drives that ended after :meth:`mark` returned ``mark`` ended, in order."""
+        """The records of the drives that ended since :meth:`mark` returned ``mark``, in order."""
         return self.log[mark:]
 
     def force(self, V: np.ndarray, omega: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
