@@ -5,7 +5,7 @@ Per step n → n+1 (Δtⁿ chosen below):
 1. bodies: every body's exact solid fraction at its pose, the identification
    array (:mod:`blockwave.bodies.ensemble`); collisions: contacts predicted over
    the next steps, post-collision velocities, and the volume force that drives the
-   bodies to them (:mod:`blockwave.bodies.contacts`);
+   bodies to them (:mod:`blockwave.bodies.collision.contact_model`);
 2. materials: ρ, μ on cells, faces and corners from Cⁿ and the solids, with the
    penalty viscosity in the bodies (:mod:`blockwave.materials`);
 3. flow: one step of the case's flow scheme (:mod:`blockwave.flow.scheme`: the
@@ -61,7 +61,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .bodies.contacts import ContactModel
+from .bodies.collision.contact_model import ContactModel
 from .constants import BODY_CELL_FRACTION, time_tolerance
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
@@ -300,7 +300,7 @@ class Simulation:
         result = self._flow_step(materials, brinkman, drive, dt)
         self._check_velocity(result.u, result.v)
         started = time.perf_counter()
-        applied = None if self.contacts is None else (self.contacts.applied_force, self.contacts.applied_torque)
+        applied = None if drive is None else (drive.body_force, drive.body_torque)
         self.ensemble.advance(solid, result.u, result.v, dt, self.gravity, brinkman, applied, rigid=materials.rigid)
         if self.contacts is not None:
             self.contacts.after_step(dt, self.state.t + dt)
@@ -326,7 +326,8 @@ class Simulation:
         return water
 
     def _collision_forces(self, solid: SolidField, dt: float):
-        """Face force densities of the collision drives, or None without bodies."""
+        """The collision drives' face force densities and loads on the bodies
+        (:class:`~blockwave.bodies.collision.face_forces.DriveForces`), or None without bodies."""
         if self.contacts is None:
             return None
         return self.contacts.forces(solid, dt, self.state.t, self.state.water)

@@ -31,7 +31,7 @@ The materials keep the rigid cells of two bodies at least one cell apart
 (:mod:`blockwave.materials`), so nothing but air acts between them.
 
 It runs ``blockwave.simulation.Simulation``, whose ``contacts`` (a
-:class:`~blockwave.bodies.contacts.ContactModel`) adds the drive force before each flow solve
+:class:`~blockwave.bodies.collision.contact_model.ContactModel`) adds the drive force before each flow solve
 and counts the drives after it; :class:`ImpactWatch`, an observer of the run, takes the
 measurements after every step and ends the run once it has them. Measured results are in
 docs/measurements.md.
