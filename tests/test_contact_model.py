@@ -249,7 +249,7 @@ def test_both_detection_modes_give_the_same_contacts(zone, margin):
 
 @pytest.mark.parametrize("y, closest", [(0.0, 4.25), (0.1, 4.25), (0.17, 4.25), (0.19, 3.75)])
 def test_discs_are_acted_on_outside_the_range_where_penalised_bodies_lock(y, closest):
-    # Two penalised discs lock together below a gap of about 3.5 cells (see the module
+    # Two penalised discs lock together below a gap of about 1.9 cells (see the module
     # docstring); the pair is acted on at a normal gap of 4.75 cells, less one step of travel,
     # and with e = 0 then slides at that normal gap, so the identification arrays keep several
     # free cells between them. Near grazing (y = 0.19) the pair is still beyond the scan's

@@ -1,4 +1,4 @@
-"""Volume-force controller: force density, stopping rule, step cap, log, cell spreading.
+"""Volume-force controller: force density, stopping rule, step cap, log.
 
 A body is modelled without fluid by its response to the force: each step its velocity
 moves a fraction ``f`` of the way the force asks, ``V += f b dt / rho_s`` (f = 1: a free
@@ -7,14 +7,22 @@ rigid body; f < 1: fluid and penalty drag taking part of the push).
 import numpy as np
 import pytest
 
-from blockwave.bodies.collision.forcing import VolumeForcing, force_on_cells
+from blockwave.bodies.collision.forcing import VolumeForcing
 
 RHO, DT = 2500.0, 1e-3
 
 
+def step(forcing: VolumeForcing, V, omega, dt):
+    """One step as the contact model takes it: end the drives that are done, count the step
+    for the others, and the force densities for it."""
+    forcing.finish(V, omega)
+    forcing.count_step()
+    return forcing.force(V, omega, dt)
+
+
 def run(forcing: VolumeForcing, V, omega, response: float, steps: int = 20):
     for _ in range(steps):
-        linear, angular = forcing.step(V, omega, DT)
+        linear, angular = step(forcing, V, omega, DT)
         V = V + response * linear * DT / RHO
         omega = omega + response * angular * DT / RHO
     return V, omega
@@ -24,7 +32,7 @@ def test_force_density_is_solid_density_times_velocity_jump_over_dt():
     forcing = VolumeForcing(RHO, [0.1, 0.1])
     V, omega = np.array([[1.0, 0.0], [0.0, 0.0]]), np.array([0.0, 2.0])
     forcing.drive([1], V, omega, [[0.2, 0.6]], [5.0])
-    linear, angular = forcing.step(V, omega, DT)
+    linear, angular = step(forcing, V, omega, DT)
     np.testing.assert_allclose(linear[0], RHO * np.array([-0.8, 0.6]) / DT, rtol=1e-15)
     assert angular[0] == pytest.approx(RHO * 5.0 / DT, rel=1e-15)
     assert np.all(linear[1] == 0) and angular[1] == 0  # body 2 is not driven
@@ -75,24 +83,11 @@ def test_restart_replaces_the_drive():
     forcing = VolumeForcing(RHO, [0.1])
     V, omega = np.array([[1.0, 0.0]]), np.array([0.0])
     forcing.drive([1], V, omega, [[0.0, 0.0]], [0.0])
-    forcing.step(V, omega, DT)
+    step(forcing, V, omega, DT)
     forcing.drive([1], V, omega, [[2.0, 0.0]], [0.0])
     assert forcing.steps[0] == 0
-    linear, _ = forcing.step(V, omega, DT)
+    linear, _ = step(forcing, V, omega, DT)
     assert linear[0, 0] == pytest.approx(RHO * 1.0 / DT)
-
-
-def test_force_on_cells_is_the_rigid_motion_difference():
-    ident = np.zeros((4, 3), dtype=np.int32)
-    ident[1, 1], ident[2, 2], ident[3, 0] = 1, 2, 3  # id 3: an obstacle, never driven
-    centres = np.array([[0.15, 0.15], [0.2, 0.2]])
-    linear = np.array([[1.0, 2.0], [0.0, 0.0]])
-    angular = np.array([0.0, 10.0])
-    b = force_on_cells(ident, 0.1, 0.1, centres, linear, angular)
-    np.testing.assert_allclose(b[1, 1], [1.0, 2.0])
-    # cell (2, 2) centre (0.25, 0.25): omega e_z x (0.05, 0.05) = 10 (-0.05, 0.05)
-    np.testing.assert_allclose(b[2, 2], [-0.5, 0.5], atol=1e-14)
-    assert np.count_nonzero(b) == 4
 
 
 def test_the_contact_models_view_counts_follows_and_reports_the_drives():

@@ -14,7 +14,7 @@ solid density ``rho_s``. Over the body this is exactly the force ``m (V_target -
 and the torque ``I (omega_target - omega) / dt``: a body free of other forces reaches its
 target in one step. :meth:`VolumeForcing.force` returns it per body as the linear part
 ``rho_s (V_target - V) / dt`` (n, 2) and the angular part
-``rho_s (omega_target - omega) / dt`` (n,); :func:`force_on_cells` spreads it on cells.
+``rho_s (omega_target - omega) / dt`` (n,); :mod:`.face_forces` spreads it on the faces.
 
 Stopping test, per driven body, with the rigid-motion error measured at the rim
 (``radius`` times the spin error):
@@ -30,7 +30,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 
 class DriveRecord(NamedTuple):
@@ -79,17 +78,6 @@ class VolumeForcing:
 
     def _rigid_norm(self, dV: np.ndarray, domega: np.ndarray) -> np.ndarray:
         return np.sqrt(np.sum(dV**2, axis=1) + (self.radius * domega) ** 2)
-
-    def step(self, V: np.ndarray, omega: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Force densities for the coming step, given the bodies' current motion (n, 2), (n,).
-
-        Drives that have converged or used ``max_steps`` end first (and are logged);
-        bodies not driven get zeros. Equivalent to :meth:`finish`, then counting the
-        step for the drives still active, then :meth:`force`.
-        """
-        self.finish(V, omega)
-        self.count_step()
-        return self.force(V, omega, dt)
 
     def finish(self, V: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """End (and log) the drives whose motion ``V``, ``omega`` is within ``tolerance`` of
@@ -165,21 +153,3 @@ class VolumeForcing:
         linear = (on * self.density / dt)[:, None] * (self.V_target - V)
         angular = on * self.density / dt * (self.omega_target - omega)
         return linear, angular
-
-
-@njit(cache=True)
-def force_on_cells(ident, dx, dy, centres, linear, angular):
-    """Force density (nx, ny, 2) at cell centres: ``linear + angular e_z x (x - X)`` of the
-    body whose id (1-based) the cell holds in ``ident``; zero elsewhere."""
-    nx, ny = ident.shape
-    out = np.zeros((nx, ny, 2))
-    for i in range(nx):
-        for j in range(ny):
-            k = ident[i, j] - 1
-            if k < 0 or k >= centres.shape[0]:
-                continue
-            rx = (i + 0.5) * dx - centres[k, 0]
-            ry = (j + 0.5) * dy - centres[k, 1]
-            out[i, j, 0] = linear[k, 0] - angular[k] * ry
-            out[i, j, 1] = linear[k, 1] + angular[k] * rx
-    return out
