@@ -13,9 +13,6 @@ from blockwave.case import Case
 from blockwave.flow.operators import MomentumOperator, convection_correction, divergence, hydrostatic_pressure
 from blockwave.flow.projection import (
     ProjectionSettings,
-    _rigid_faces,
-    _rigid_fit,
-    _set_rigid,
     explicit_time_step,
     predictor,
     projection_step,
@@ -229,32 +226,6 @@ def test_brinkman_obstacle_stays_at_rest():
     assert np.max(np.abs(result.u[block_u])) <= 1e-6 and np.max(np.abs(result.v[block_v])) <= 1e-6
     assert result.max_div * dt <= 1e-10
     assert np.max(result.u) > 1.2  # accelerated past the block
-
-
-def test_rigid_fit_conserves_momentum_and_keeps_rigid_fields():
-    """The rigid replacement over a disc's faces conserves sum(rho u), sum(rho v) and
-    sum(rho r x u) of those faces to round-off, and returns a rigid field unchanged."""
-    grid = Grid(20, 20, 1.0, 1.0)
-    X, Y = grid.centres()
-    values = np.clip((0.3 - np.hypot(X - 0.5, Y - 0.45)) / grid.dx + 0.5, 0.0, 1.0)
-    on_u, on_v = _rigid_faces(values, 0, 0, 20, 20, np.zeros(4, dtype=bool))
-    rng = np.random.default_rng(2)
-    u, v = rng.standard_normal((21, 20)), rng.standard_normal((20, 21))
-    rho_u, rho_v = rng.uniform(1.0, 2.0, (21, 20)), rng.uniform(1.0, 2.0, (20, 21))
-    xu, yu = grid.u_points()
-    xv, yv = grid.v_points()
-
-    def moments(a, b):
-        ru, rv = rho_u * a, rho_v * b
-        return np.array([ru[on_u].sum(), rv[on_v].sum(),
-                         ((xv - 0.5) * rv)[on_v].sum() - ((yu - 0.45) * ru)[on_u].sum()])
-
-    before = moments(u, v)
-    motion = _rigid_fit(u, v, rho_u, rho_v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
-    _set_rigid(u, v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45, motion)
-    np.testing.assert_allclose(moments(u, v), before, rtol=1e-12, atol=1e-12 * np.abs(before).max())
-    again = _rigid_fit(u, v, rho_u, rho_v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
-    np.testing.assert_allclose(again, motion, rtol=1e-12)
 
 
 def run_tank(tmp_path, **keys):

@@ -45,7 +45,8 @@ from pathlib import Path
 import numpy as np
 
 from blockwave.bodies import ensemble as ensemble_module
-from blockwave.bodies.penalty import brinkman_coefficients, face_fractions
+from blockwave.bodies.brinkman import brinkman_coefficients
+from blockwave.bodies.footprint import face_fractions
 from blockwave.case import Case
 from blockwave.simulation import Simulation
 

@@ -75,6 +75,7 @@ from numba import njit
 
 from .grid import Grid
 
+HELD_FRACTION = 0.5  # a body holds a cell (or a face) of which it has at least this fraction
 
 
 @dataclass(frozen=True)
@@ -174,7 +175,7 @@ def _rigid_cells(water, bodies, obstacle, body_mass, air_rho, water_rho):
     nx, ny = water.shape
     for i in range(nx):
         for j in range(ny):
-            if bodies[i, j] >= 0.5:
+            if bodies[i, j] >= HELD_FRACTION:
                 out[i, j] = True
             elif bodies[i, j] > 0.0:
                 wet = water[i, j] + obstacle[i, j]

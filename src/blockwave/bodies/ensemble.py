@@ -27,21 +27,15 @@ import numpy as np
 from numba import njit
 
 from ..grid import Grid
-from .penalty import (
-    PenaltyViscosity,
-    brinkman_coefficients,
-    brinkman_force,
-    brinkman_torque,
-    deformation,
-    momentum_balance_force,
-    obstacle_fraction,
-    rigid_motion,
-    solid_properties,
-)
+from .brinkman import brinkman_coefficients, brinkman_force, brinkman_torque
+from .deformation import deformation
+from .footprint import Footprint, rigid_motion
+from .loads import momentum_balance_force
+from .penalty import DEFORMATION_TOLERANCE, START_RATIO, PenaltyViscosity
 from .rigid import RigidBodies
-from .shapes import Disc, Footprint, Placement, Polygon, rasterise
+from .shapes import Disc, Placement, Polygon, rasterise
+from .solids import obstacle_fraction, solid_properties
 
-DEFORMATION_TOLERANCE = 1e-3
 VELOCITY_FLOOR = 1e-2  # of the free-fall speed √(gR): the motion scale of a body at rest
 
 
@@ -153,9 +147,9 @@ class Ensemble:
 
     def _start_viscosity(self, fluid_viscosity: float, dt: float) -> float:
         if self.count == 0:
-            return 1e3 * fluid_viscosity
+            return START_RATIO * fluid_viscosity
         size = float(np.max(self.state.radius))
-        return max(1e3 * fluid_viscosity, float(np.max(self.density)) * size * size / dt)
+        return max(START_RATIO * fluid_viscosity, float(np.max(self.density)) * size * size / dt)
 
     @property
     def count(self) -> int:

@@ -100,3 +100,17 @@ class RigidBodies:
     def momentum(self) -> np.ndarray:
         """Total linear momentum, shape (2,)."""
         return self.mass @ self.V
+
+
+def per_body(values, n: int) -> np.ndarray:
+    """``values`` (a scalar or (n,)) as float64 (n,), broadcast only where it must be."""
+    values = np.asarray(values, dtype=np.float64)
+    return values if values.shape == (n,) else np.broadcast_to(values, (n,))
+
+
+def as_centres(centres, n: int) -> np.ndarray:
+    """``centres`` as float64 (n, 2), one row per body."""
+    X = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+    if X.shape[0] != n:
+        raise ValueError(f"need {n} centres, got {X.shape[0]}")
+    return X

@@ -61,10 +61,11 @@ from numba import njit
 
 from blockwave.grid import Grid
 
+from .footprint import Footprint
+
 __all__ = [
     "Disc",
     "Polygon",
-    "Footprint",
     "Placement",
     "IDENT_RULES",
     "solid_fraction",
@@ -74,20 +75,6 @@ __all__ = [
 
 IDENT_RULES = ("fraction", "centre")
 _INSIDE, _OUTSIDE, _CUT = 1, -1, 0
-
-
-class Footprint(NamedTuple):
-    """A body's solid fractions on the cells ``[i0, i0 + ni) x [j0, j0 + nj)`` of the grid."""
-
-    i0: int
-    j0: int
-    values: np.ndarray  # (ni, nj) fractions in [0, 1]
-
-    @property
-    def window(self) -> tuple[slice, slice]:
-        """Index of the footprint's cells in a full (nx, ny) array."""
-        ni, nj = self.values.shape
-        return slice(self.i0, self.i0 + ni), slice(self.j0, self.j0 + nj)
 
 
 class Placement(NamedTuple):

@@ -97,6 +97,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from ..bodies.footprint import held_faces, rigid_face_fit, set_rigid_motion
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Boundary, Grid
 from .lagrangian import ALResult
 from .multigrid import PoissonMultigrid
@@ -432,86 +433,6 @@ def explicit_time_step(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, mu_c,
 # ----------------------------------------------------------------------------- rigid bodies
 
 
-@njit(cache=True)
-def _face_fraction(values, a, b, axis, first_face, last_face):
-    """A body's fraction of the face before window cell (a, b) along ``axis``: the mean
-    of the two cells, the one cell on a domain face."""
-    ni, nj = values.shape
-    inside = 0 <= a < ni and 0 <= b < nj
-    here = values[a, b] if inside else 0.0
-    pa, pb = (a - 1, b) if axis == 0 else (a, b - 1)
-    before = values[pa, pb] if 0 <= pa < ni and 0 <= pb < nj else 0.0
-    if first_face:
-        return here
-    if last_face:
-        return before
-    return 0.5 * (here + before)
-
-
-@njit(cache=True)
-def _rigid_faces(values, i0, j0, nx, ny, free_ends):
-    """Masks of the u and v faces of the window the body holds at least half of
-    (Dirichlet domain faces excluded; ``free_ends`` = OPEN flags left, right, bottom, top)."""
-    ni, nj = values.shape
-    on_u = np.zeros((ni + 1, nj), dtype=np.bool_)
-    on_v = np.zeros((ni, nj + 1), dtype=np.bool_)
-    for a in range(ni + 1):
-        i = i0 + a
-        if (i == 0 and not free_ends[0]) or (i == nx and not free_ends[1]):
-            continue
-        for b in range(nj):
-            on_u[a, b] = _face_fraction(values, a, b, 0, i == 0, i == nx) >= 0.5
-    for a in range(ni):
-        for b in range(nj + 1):
-            j = j0 + b
-            if (j == 0 and not free_ends[2]) or (j == ny and not free_ends[3]):
-                continue
-            on_v[a, b] = _face_fraction(values, a, b, 1, j == 0, j == ny) >= 0.5
-    return on_u, on_v
-
-
-@njit(cache=True)
-def _rigid_fit(u, v, rho_u, rho_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
-    """(U_x, U_y, omega) conserving the momentum sum(rho u) and sum(rho r x u) of the faces."""
-    m = np.zeros((3, 3))
-    rhs = np.zeros(3)
-    for a in range(on_u.shape[0]):
-        for b in range(on_u.shape[1]):
-            if on_u[a, b]:
-                i, j = i0 + a, j0 + b
-                w, ry = rho_u[i, j], (j + 0.5) * dy - cy
-                m[0, 0] += w
-                m[0, 2] -= w * ry
-                m[2, 2] += w * ry * ry
-                rhs[0] += w * u[i, j]
-                rhs[2] -= w * ry * u[i, j]
-    for a in range(on_v.shape[0]):
-        for b in range(on_v.shape[1]):
-            if on_v[a, b]:
-                i, j = i0 + a, j0 + b
-                w, rx = rho_v[i, j], (i + 0.5) * dx - cx
-                m[1, 1] += w
-                m[1, 2] += w * rx
-                m[2, 2] += w * rx * rx
-                rhs[1] += w * v[i, j]
-                rhs[2] += w * rx * v[i, j]
-    m[2, 0], m[2, 1] = m[0, 2], m[1, 2]
-    return np.linalg.solve(m, rhs)
-
-
-@njit(cache=True)
-def _set_rigid(u, v, on_u, on_v, i0, j0, dx, dy, cx, cy, motion):
-    ux, uy, omega = motion[0], motion[1], motion[2]
-    for a in range(on_u.shape[0]):
-        for b in range(on_u.shape[1]):
-            if on_u[a, b]:
-                u[i0 + a, j0 + b] = ux - omega * ((j0 + b + 0.5) * dy - cy)
-    for a in range(on_v.shape[0]):
-        for b in range(on_v.shape[1]):
-            if on_v[a, b]:
-                v[i0 + a, j0 + b] = uy + omega * ((i0 + a + 0.5) * dx - cx)
-
-
 def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprints, centres, rho_u, rho_v,
                         dt: float, settings: ProjectionSettings) -> ALResult:
     """The step's velocity with the bodies made rigid (module docstring): the faces each
@@ -524,17 +445,20 @@ def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprin
     u, v = step.u.copy(), step.v.copy()
     rigid_u, rigid_v = np.zeros(u.shape, dtype=bool), np.zeros(v.shape, dtype=bool)
     free_ends = np.asarray(boundary.kinds) == OPEN
+    rho_u, rho_v = _f64(rho_u), _f64(rho_v)
     for k, footprint in enumerate(footprints):
         values = np.ascontiguousarray(footprint.values, dtype=np.float64)
         i0, j0 = footprint.i0, footprint.j0
-        on_u, on_v = _rigid_faces(values, i0, j0, grid.nx, grid.ny, free_ends)
+        on_u, on_v = held_faces(values, i0, j0, grid.nx, grid.ny, free_ends)
         if not (on_u.any() and on_v.any()):
             continue  # a body thinner than a cell
         cx, cy = centres[k]
-        motion = _rigid_fit(u, v, _f64(rho_u), _f64(rho_v), on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy)
-        _set_rigid(u, v, on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy, motion)
-        rigid_u[i0:i0 + on_u.shape[0], j0:j0 + on_u.shape[1]] |= on_u
-        rigid_v[i0:i0 + on_v.shape[0], j0:j0 + on_v.shape[1]] |= on_v
+        mass_u = np.where(on_u, rho_u[footprint.u_faces], 0.0)  # the fit's weights: the held faces' densities
+        mass_v = np.where(on_v, rho_v[footprint.v_faces], 0.0)
+        motion = rigid_face_fit(u, v, mass_u, mass_v, i0, j0, grid.dx, grid.dy, cx, cy)
+        set_rigid_motion(u, v, on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy, motion)
+        rigid_u[footprint.u_faces] |= on_u
+        rigid_v[footprint.v_faces] |= on_v
     beta_u = np.where(rigid_u, RIGID_CONDUCTANCE, 1.0) / _f64(rho_u)
     beta_v = np.where(rigid_v, RIGID_CONDUCTANCE, 1.0) / _f64(rho_v)
     solution = _multigrid(grid, tuple(int(k) for k in boundary.kinds)).solve(
