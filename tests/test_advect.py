@@ -283,7 +283,8 @@ def test_static_solid_keeps_water_out():
     each step the overshoot is redistributed. Measured: pure-solid cells stay exactly dry
     (no flux, no correction there), cut cells do overfill (a few 1e-2) and are brought back
     to C <= 1 - Cs to round-off, and the water volume is conserved to round-off."""
-    from blockwave.bodies.shapes import Polygon, solid_fraction
+    from blockwave.bodies.rasterise import solid_fraction
+    from blockwave.bodies.shapes import Polygon
     from blockwave.vof import redistribute_excess
 
     n = 64

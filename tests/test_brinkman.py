@@ -16,7 +16,8 @@ from blockwave.bodies.brinkman import (
     brinkman_force,
     brinkman_torque,
 )
-from blockwave.bodies.shapes import Disc, solid_fraction
+from blockwave.bodies.rasterise import solid_fraction
+from blockwave.bodies.shapes import Disc
 from blockwave.bodies.solids import obstacle_fraction
 
 AREA_RTOL = 1e-12

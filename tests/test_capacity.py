@@ -4,7 +4,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from blockwave.bodies.shapes import Disc, solid_fraction
+from blockwave.bodies.rasterise import solid_fraction
+from blockwave.bodies.shapes import Disc
 from blockwave.grid import Grid
 from blockwave.vof import advect, excess_volume, redistribute_excess, water_volume
 

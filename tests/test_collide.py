@@ -32,6 +32,7 @@ from blockwave.bodies.collide import (
     wall_neighbours,
 )
 from blockwave.bodies import shapes
+from blockwave.bodies.rasterise import rasterise as rasterise_bodies
 from blockwave.bodies.rigid import RigidBodies
 from blockwave.bodies.shapes import Disc, Placement
 from blockwave.grid import BOTTOM, FREE_SLIP, NO_SLIP, OPEN, Boundary, Grid
@@ -357,7 +358,7 @@ def rasterise(centres, radii, obstacles=()) -> np.ndarray:
     """Identification array by the paper's rule: a cell centre inside a body marks it."""
     placements = [Placement(Disc(r), c) for c, r in zip(centres, radii)]
     placements += [Placement(o.shape, o.centre) for o in obstacles]
-    return shapes.rasterise(placements, GRID, rule="centre")[1]
+    return rasterise_bodies(placements, GRID, rule="centre")[1]
 
 
 OBSTACLE = Obstacle([[0.6, 0.0], [0.8, 0.0], [0.8, 0.15], [0.6, 0.15]])

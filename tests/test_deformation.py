@@ -27,7 +27,8 @@ from test_footprint import (
 
 from blockwave.bodies.deformation import deformation, strain_rate_norm
 from blockwave.bodies.footprint import rigid_motion
-from blockwave.bodies.shapes import Disc, solid_fraction
+from blockwave.bodies.rasterise import solid_fraction
+from blockwave.bodies.shapes import Disc
 
 STRAIN_RTOL = 1e-12
 LINEAR_RTOL = 1e-10

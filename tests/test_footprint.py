@@ -23,7 +23,8 @@ from blockwave.bodies.footprint import (
     rigid_motion,
     set_rigid_motion,
 )
-from blockwave.bodies.shapes import Disc, Placement, Polygon, rasterise, solid_fraction
+from blockwave.bodies.rasterise import rasterise, solid_fraction
+from blockwave.bodies.shapes import Disc, Placement, Polygon
 from blockwave.grid import Grid
 
 RIGID_RTOL = 1e-12

@@ -9,7 +9,7 @@ import pytest
 from test_footprint import GRID, polygon
 
 from blockwave.bodies.loads import integrate_over_bodies, momentum_balance_force
-from blockwave.bodies.shapes import solid_fraction
+from blockwave.bodies.rasterise import solid_fraction
 
 AREA_RTOL = 1e-12
 

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from test_footprint import GRID, polygon
 
-from blockwave.bodies.shapes import Disc, Placement, rasterise, solid_fraction
+from blockwave.bodies.rasterise import rasterise, solid_fraction
+from blockwave.bodies.shapes import Disc, Placement
 from blockwave.bodies.solids import obstacle_fraction, obstacle_mask, solid_properties
 
 AREA_RTOL = 1e-12

@@ -32,8 +32,9 @@ from .deformation import deformation
 from .footprint import Footprint, rigid_motion
 from .loads import momentum_balance_force
 from .penalty import DEFORMATION_TOLERANCE, START_RATIO, PenaltyViscosity
+from .rasterise import rasterise
 from .rigid import RigidBodies
-from .shapes import Disc, Placement, Polygon, rasterise
+from .shapes import Disc, Placement, Polygon
 from .solids import obstacle_fraction, solid_properties
 
 VELOCITY_FLOOR = 1e-2  # of the free-fall speed √(gR): the motion scale of a body at rest
