@@ -22,6 +22,7 @@ from blockwave.bodies.footprint import (
     rigid_face_fit,
     rigid_motion,
     set_rigid_motion,
+    window_face_fractions,
 )
 from blockwave.bodies.rasterise import rasterise, solid_fraction
 from blockwave.bodies.shapes import Disc, Placement, Polygon
@@ -164,3 +165,30 @@ def test_face_fractions_are_means_and_take_the_cell_on_the_domain_edge():
     chi_u, chi_v = face_fractions(chi)
     assert chi_u[0, 3] == 1.0 and chi_u[1, 3] == 0.5
     assert chi_u[5, 6] == chi_u[6, 6] == 0.2 and chi_v[5, 6] == chi_v[5, 7] == 0.2
+
+
+def test_footprint_windows_index_its_cells_and_faces():
+    fp = solid_fraction(Disc(0.1), (0.4, 0.5), 0.0, GRID)
+    ni, nj = fp.values.shape
+    cells, u_faces, v_faces = np.zeros((GRID.nx, GRID.ny)), np.zeros((GRID.nx + 1, GRID.ny)), np.zeros((GRID.nx, GRID.ny + 1))
+    assert cells[fp.window].shape == (ni, nj)
+    assert u_faces[fp.u_faces].shape == (ni + 1, nj) and v_faces[fp.v_faces].shape == (ni, nj + 1)
+    chi_u, chi_v = face_fractions(np.pad(fp.values, ((fp.i0, GRID.nx - fp.i0 - ni), (fp.j0, GRID.ny - fp.j0 - nj))))
+    window_u, window_v = window_face_fractions(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny)
+    np.testing.assert_array_equal(window_u, chi_u[fp.u_faces])  # the body clear of the domain edge
+    np.testing.assert_array_equal(window_v, chi_v[fp.v_faces])
+    inner = np.zeros((GRID.nx, GRID.ny), dtype=bool)
+    inner[fp.window] = fp.values == 1.0
+    np.testing.assert_array_equal(fp.within(inner).values, np.where(fp.values == 1.0, fp.values, 0.0))
+
+
+def test_held_faces_are_half_solid_and_leave_closed_domain_faces_out():
+    fp = solid_fraction(Disc(0.15), (0.05, 0.5), 0.0, GRID)  # cut by the left side
+    assert fp.i0 == 0
+    chi_u, chi_v = window_face_fractions(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny)
+    walls = held_faces(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny, np.zeros(4, dtype=bool))
+    open_left = held_faces(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny, np.array([True, False, False, False]))
+    np.testing.assert_array_equal(open_left[0], chi_u >= 0.5)
+    np.testing.assert_array_equal(open_left[1], chi_v >= 0.5)
+    assert open_left[0][0].any() and not walls[0][0].any()
+    np.testing.assert_array_equal(walls[0][1:], open_left[0][1:])

@@ -11,7 +11,12 @@ from test_footprint import GRID, polygon
 
 from blockwave.bodies.rasterise import rasterise, solid_fraction
 from blockwave.bodies.shapes import Disc, Placement
-from blockwave.bodies.solids import obstacle_fraction, obstacle_mask, solid_properties
+from blockwave.bodies.solids import (
+    obstacle_fraction,
+    obstacle_mask,
+    owners,
+    solid_properties,
+)
 
 AREA_RTOL = 1e-12
 
@@ -46,3 +51,12 @@ def test_obstacle_fraction_and_mask():
     chi = obstacle_fraction(GRID, [fp])
     assert chi.sum() * GRID.cell_area == pytest.approx(math.pi * 0.01, rel=AREA_RTOL)
     np.testing.assert_array_equal(obstacle_mask(GRID, [fp]), chi >= 0.5)
+
+
+def test_owner_is_the_body_with_the_largest_fraction_and_the_first_on_a_tie():
+    bodies = [Placement(Disc(0.15), (0.5, 0.5)), Placement(Disc(0.15), (0.6, 0.5))]
+    _, _, fps = rasterise(bodies, GRID)
+    both = np.zeros((2, GRID.nx, GRID.ny))
+    both[0][fps[0].window], both[1][fps[1].window] = fps[0].values, fps[1].values
+    expected = np.where(both.max(axis=0) > 0.0, both.argmax(axis=0) + 1, 0)
+    np.testing.assert_array_equal(owners((GRID.nx, GRID.ny), fps), expected)

@@ -99,7 +99,7 @@ class Materials:
 
 
 def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=None) -> Materials:
-    """Mix air, water (and the solids of ``solid``, a bodies.ensemble.SolidField) by
+    """Mix air, water (and the solids of ``solid``, a bodies.solids.SolidField) by
     volume fraction and stagger them."""
     if solid is None:
         rho_c = _blend(water_fraction, air.density, water.density)

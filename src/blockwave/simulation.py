@@ -61,7 +61,8 @@ from pathlib import Path
 import numpy as np
 
 from .bodies.contacts import ContactModel
-from .bodies.ensemble import Ensemble, SolidField
+from .bodies.ensemble import Ensemble
+from .bodies.solids import SolidField
 from .case import Case
 from .flow.lagrangian import ALSettings, al_step
 from .flow.projection import ProjectionSettings, explicit_time_step, impose_rigid_motion, projection_step

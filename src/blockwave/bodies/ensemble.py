@@ -1,30 +1,27 @@
 """The bodies and obstacles of a case, between their rigid state and the grid.
 
-Per step (DESIGN.md, "One time step"):
+Each step, the ensemble
 
-* ``rasterise``: every body's exact solid fraction φ_k at its current pose
-  (:mod:`.shapes`), the identification array (body ids 1..n, obstacle ids after
-  them), and the mixing input ``Σφ_k ρ_k``, ``Σφ_k μ_k`` with μ_k the body's
-  current penalty viscosity (:mod:`.penalty`);
-* ``advance``: after the flow solve, each body's velocity U_k and spin ω_k are the
-  momentum-weighted rigid projection of the flow over its rigid cells (Patankar 2001);
-  its centre and angle move by ``X += U Δt``, ``θ += ω Δt`` (the new velocity:
-  implicit Euler, as the flow); the hydrodynamic force and torque follow from the
-  body's momentum balance ``F = m(Uⁿ⁺¹ − Uⁿ)/Δt − m g``, ``T = I(ωⁿ⁺¹ − ωⁿ)/Δt``;
-  the deformation criterion raises the penalty viscosity of a body that deforms
-  more than the tolerance relative to its rigid motion (Ducassou 2016).
+* rasterises (:meth:`Ensemble.rasterise`): every body's exact solid fraction φ_k at its
+  current pose (:mod:`.rasterise`), the identification array (body ids 1..n, obstacle ids
+  after them) and the mixing input ``Σφ_k ρ_k``, ``Σφ_k μ_k`` with μ_k the body's current
+  penalty viscosity (:mod:`.solids`, :mod:`.penalty`);
+* advances (:meth:`Ensemble.advance`), after the flow solve: each body's velocity U_k and
+  spin ω_k are the rigid fit of the new flow over the cells that move with it
+  (:func:`.footprint.rigid_motion`; Patankar 2001); its centre and angle move by
+  ``X += U Δt``, ``θ += ω Δt`` (with the new velocity: implicit Euler, as the flow); the
+  hydrodynamic force and torque follow from its momentum balance
+  ``F = m(Uⁿ⁺¹ − Uⁿ)/Δt − m g − B``, ``T = I(ωⁿ⁺¹ − ωⁿ)/Δt − T_B`` (:mod:`.loads`); and
+  the deformation criterion raises the penalty viscosity of a body that deforms more
+  than the tolerance relative to its rigid motion (:mod:`.deformation`; Ducassou 2016).
 
-Fixed obstacles are held at rest by an implicit Brinkman term λ_f u on the faces
-the solid reaches (Angot, Bruneau & Fabrie 1999; the face rule is in
-:func:`.penalty.brinkman_coefficients`); the force on them is ``Σ λ_f u_f dV``.
+Fixed obstacles are held at rest by an implicit Brinkman term λ_f u on the faces the solid
+reaches (Angot, Bruneau & Fabrie 1999; the face rule is in
+:func:`.brinkman.brinkman_coefficients`); the force on them is ``Σ λ_f u_f dV``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
-
 import numpy as np
-from numba import njit
 
 from ..grid import Grid
 from .brinkman import brinkman_coefficients, brinkman_force, brinkman_torque
@@ -35,71 +32,16 @@ from .penalty import DEFORMATION_TOLERANCE, START_RATIO, PenaltyViscosity
 from .rasterise import rasterise
 from .rigid import RigidBodies
 from .shapes import Disc, Placement, Polygon
-from .solids import obstacle_fraction, solid_properties
+from .solids import SolidField, obstacle_fraction, owners, solid_properties
 
 VELOCITY_FLOOR = 1e-2  # of the free-fall speed √(gR): the motion scale of a body at rest
 
 
-@dataclass
-class SolidField:
-    """What the materials and the flow need from the bodies at one instant."""
-
-    fraction: np.ndarray  # (nx, ny) Cs of moving bodies and obstacles together, ≤ 1
-    bodies: np.ndarray  # (nx, ny) Σ φ of moving bodies, ≤ 1
-    rho_sum: np.ndarray  # (nx, ny) Σ φ ρ over moving bodies
-    mu_sum: np.ndarray  # (nx, ny) Σ φ μ over moving bodies
-    obstacle: np.ndarray  # (nx, ny) obstacle fraction χ
-    ident: np.ndarray  # (nx, ny) int32: body ids 1..n, obstacle ids n+1..n+m, 0 elsewhere
-    footprints: list[Footprint]  # moving bodies only, id k+1 at index k
-    owner: np.ndarray | None = None  # (nx, ny) int32: id of the body with most of the cell, 0 none
-
-    @cached_property
-    def room(self) -> np.ndarray:
-        """(nx, ny) ``1 − fraction``: the room the solids leave for water."""
-        return 1.0 - self.fraction
-
-
-def _owners(shape: tuple[int, int], footprints: list[Footprint]) -> np.ndarray:
-    """The id (k + 1) of the body holding the largest fraction of each cell, 0 where none
-    does: which body a rigid cell moves with (materials.py, bodies apart)."""
-    owner = np.zeros(shape, dtype=np.int32)
-    best = np.zeros(shape)
-    for k, fp in enumerate(footprints):
-        _claim_larger(owner, best, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, k + 1)
-    return owner
-
-
-@njit(cache=True)
-def _claim_larger(owner, best, values, i0, j0, body_id):
-    """Give ``body_id`` the cells of its window (``values`` from cell (i0, j0)) where it
-    holds more than the largest fraction so far (``best``, updated)."""
-    for a in range(values.shape[0]):
-        for b in range(values.shape[1]):
-            if values[a, b] > best[i0 + a, j0 + b]:
-                owner[i0 + a, j0 + b] = body_id
-                best[i0 + a, j0 + b] = values[a, b]
-
-
 def _shape_of(entry) -> tuple[Disc | Polygon, np.ndarray]:
+    """The shape of a case's ``[[body]]`` or ``[[obstacle]]`` entry and its world centre."""
     if entry.shape == "disc":
         return Disc(entry.radius), np.asarray(entry.center, dtype=float)
     return Polygon.from_world(entry.vertices)
-
-
-def _cores(footprints: list[Footprint], rigid: np.ndarray) -> list[Footprint]:
-    """The footprints restricted to the cells that move with a body (``rigid``, the cells
-    the materials give its penalty viscosity: :mod:`blockwave.materials`).
-
-    The body's motion is measured there: a cell the body only clips is fluid, moving with
-    the fluid's slip past the body, which biased the projected spin by 2e-3 of the rigid
-    rate. So is its deformation: in such a cell the strain is the fluid's shear, which no
-    penalty viscosity removes (it stalled the criterion at ~1e-3 and drove the viscosity
-    to its cap)."""
-    cores = []
-    for fp in footprints:
-        window = rigid[fp.i0:fp.i0 + fp.values.shape[0], fp.j0:fp.j0 + fp.values.shape[1]]
-        cores.append(Footprint(fp.i0, fp.j0, np.where(window, fp.values, 0.0)))
-    return cores
 
 
 class Ensemble:
@@ -190,7 +132,7 @@ class Ensemble:
         ident = np.where(self._obstacle_cells, self._obstacle_ids, body_ident)
         fraction = np.minimum(cs + self._obstacle_fraction, 1.0)
         return SolidField(fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints,
-                          _owners(cs.shape, footprints))
+                          owners(cs.shape, footprints))
 
     def brinkman(self, rho_u: np.ndarray, rho_v: np.ndarray, dt: float) -> list[tuple[np.ndarray, np.ndarray]]:
         """Face coefficients (λ_u, λ_v) of each obstacle; their sum holds all of them at rest."""
@@ -209,10 +151,14 @@ class Ensemble:
 
         ``applied``: (force (n, 2), torque (n,)) of the collision drives during the step,
         taken out of the momentum balance so that the logged force is the fluid's alone;
-        ``rigid`` (nx, ny): the cells that moved with the bodies in the step (``Materials.rigid``)."""
+        ``rigid`` (nx, ny): the cells that moved with the bodies in the step (``Materials.rigid``).
+
+        Motion and deformation are measured on each body's fractions in those cells only: a
+        cell the body only clips is fluid, moving with the fluid's slip past the body, and
+        its strain is the fluid's shear, which no penalty viscosity removes."""
         state = self.state
         if self.count:
-            cores = _cores(solid.footprints, rigid)
+            cores = [footprint.within(rigid) for footprint in solid.footprints]
             U, omega = rigid_motion(self.grid, u, v, cores, state.X)
             applied_force, applied_torque = (None, None) if applied is None else applied
             force, torque = momentum_balance_force(state.mass, state.inertia, state.V, U, state.omega, omega, dt, gravity,

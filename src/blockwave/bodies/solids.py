@@ -1,5 +1,5 @@
-"""The solids' input to the materials: the three-material sums of the moving bodies and the
-fraction of the fixed obstacles.
+"""The rasterised solids at one instant (:class:`SolidField`): the three-material sums of the
+moving bodies, the fraction of the fixed obstacles, and which body owns each cell.
 
 :func:`solid_properties` sums the bodies' exact fractions ``φ_k`` (:mod:`.rasterise`),
 weighted by their densities and (penalty) viscosities,
@@ -11,10 +11,15 @@ the same for μ). Where bodies overlap (``Σ φ_k > 1``) the three sums are scal
 ``1 / Σ φ_k``: ``Cs`` is capped at 1 as in :func:`~blockwave.bodies.rasterise.rasterise`
 and the solid density there is the fraction-weighted mean of the bodies'. The fraction
 ``χ`` of fixed obstacles is the same sum without weights (:func:`obstacle_fraction`).
+
+A cell's owner (:func:`owners`) is the body holding the largest fraction of it: the body a
+rigid cell moves with, which the materials keep apart from other bodies' rigid cells.
 """
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -24,7 +29,26 @@ from ..materials import HELD_FRACTION
 from .footprint import Footprint
 from .rigid import per_body
 
-__all__ = ["solid_properties", "obstacle_fraction", "obstacle_mask"]
+__all__ = ["SolidField", "solid_properties", "obstacle_fraction", "obstacle_mask", "owners"]
+
+
+@dataclass
+class SolidField:
+    """What the materials and the flow need from the bodies at one instant."""
+
+    fraction: np.ndarray  # (nx, ny) Cs of moving bodies and obstacles together, ≤ 1
+    bodies: np.ndarray  # (nx, ny) Σ φ of moving bodies, ≤ 1
+    rho_sum: np.ndarray  # (nx, ny) Σ φ ρ over moving bodies
+    mu_sum: np.ndarray  # (nx, ny) Σ φ μ over moving bodies
+    obstacle: np.ndarray  # (nx, ny) obstacle fraction χ
+    ident: np.ndarray  # (nx, ny) int32: body ids 1..n, obstacle ids n+1..n+m, 0 elsewhere
+    footprints: list[Footprint]  # moving bodies only, id k+1 at index k
+    owner: np.ndarray | None = None  # (nx, ny) int32: id of the body with most of the cell, 0 none
+
+    @cached_property
+    def room(self) -> np.ndarray:
+        """(nx, ny) ``1 − fraction``: the room the solids leave for water."""
+        return 1.0 - self.fraction
 
 
 @njit(cache=True)
@@ -80,3 +104,24 @@ def obstacle_mask(grid: Grid, footprints: Sequence[Footprint], threshold: float 
     """Boolean (nx, ny): cells at least ``threshold`` solid (by default the cells the
     obstacles hold, as the "fraction" identification rule of :mod:`blockwave.bodies.rasterise`)."""
     return obstacle_fraction(grid, footprints) >= threshold
+
+
+def owners(shape: tuple[int, int], footprints: Sequence[Footprint]) -> np.ndarray:
+    """The id (k + 1) of the body holding the largest fraction of each cell, 0 where none
+    does (module docstring)."""
+    owner = np.zeros(shape, dtype=np.int32)
+    best = np.zeros(shape)
+    for k, fp in enumerate(footprints):
+        _claim_larger(owner, best, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, k + 1)
+    return owner
+
+
+@njit(cache=True)
+def _claim_larger(owner, best, values, i0, j0, body_id):
+    """Give ``body_id`` the cells of its window (``values`` from cell (i0, j0)) where it
+    holds more than the largest fraction so far (``best``, updated)."""
+    for a in range(values.shape[0]):
+        for b in range(values.shape[1]):
+            if values[a, b] > best[i0 + a, j0 + b]:
+                owner[i0 + a, j0 + b] = body_id
+                best[i0 + a, j0 + b] = values[a, b]
