@@ -151,11 +151,10 @@ def test_rigid_fit_conserves_momentum_and_keeps_rigid_fields():
                          ((xv - 0.5) * rv)[on_v].sum() - ((yu - 0.45) * ru)[on_u].sum()])
 
     before = moments(u, v)
-    mass_u, mass_v = np.where(on_u, rho_u, 0.0), np.where(on_v, rho_v, 0.0)
-    motion = rigid_face_fit(u, v, mass_u, mass_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
+    motion = rigid_face_fit(u, v, rho_u, rho_v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
     set_rigid_motion(u, v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45, motion)
     np.testing.assert_allclose(moments(u, v), before, rtol=1e-12, atol=1e-12 * np.abs(before).max())
-    again = rigid_face_fit(u, v, mass_u, mass_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
+    again = rigid_face_fit(u, v, rho_u, rho_v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
     np.testing.assert_allclose(again, motion, rtol=1e-12)
 
 

@@ -144,29 +144,32 @@ def _blend_solid(water, bodies, obstacle, body_sum, air_value, water_value):
 
 
 @njit(cache=True)
-def x_face_mean(cell):
-    """Cell values (nx, ny) to x-faces (nx + 1, ny): mean of the two cells, one at the edge."""
-    nx, ny = cell.shape
-    out = np.empty((nx + 1, ny))
-    for j in range(ny):
-        out[0, j] = cell[0, j]
-        out[nx, j] = cell[nx - 1, j]
-        for i in range(1, nx):
-            out[i, j] = 0.5 * (cell[i - 1, j] + cell[i, j])
+def face_mean(cell, axis):
+    """Cell values (nx, ny) to the faces normal to ``axis``, x faces (nx + 1, ny) or y faces
+    (nx, ny + 1): the mean of the two cells sharing the face, the one cell on a domain face."""
+    cells = cell.shape[axis]
+    out = np.empty((cell.shape[0] + 1, cell.shape[1]) if axis == 0 else (cell.shape[0], cell.shape[1] + 1))
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            face = i if axis == 0 else j
+            if face == 0:
+                out[i, j] = cell[i, j]
+            else:
+                before = cell[i - 1, j] if axis == 0 else cell[i, j - 1]
+                out[i, j] = before if face == cells else 0.5 * (before + cell[i, j])
     return out
 
 
 @njit(cache=True)
+def x_face_mean(cell):
+    """:func:`face_mean` on the x faces."""
+    return face_mean(cell, 0)
+
+
+@njit(cache=True)
 def y_face_mean(cell):
-    """Cell values (nx, ny) to y-faces (nx, ny + 1): mean of the two cells, one at the edge."""
-    nx, ny = cell.shape
-    out = np.empty((nx, ny + 1))
-    for i in range(nx):
-        out[i, 0] = cell[i, 0]
-        out[i, ny] = cell[i, ny - 1]
-        for j in range(1, ny):
-            out[i, j] = 0.5 * (cell[i, j - 1] + cell[i, j])
-    return out
+    """:func:`face_mean` on the y faces."""
+    return face_mean(cell, 1)
 
 
 @njit(cache=True)

@@ -80,9 +80,10 @@ def brinkman_coefficients(
         raise ValueError(f"face densities must be {(grid.nx + 1, grid.ny)} and {(grid.nx, grid.ny + 1)},"
                          f" got {np.shape(rho_u)} and {np.shape(rho_v)}")
     if faces == "touch":  # one pass, no temporaries: the ensemble calls it every step
-        return _touch_coefficients(np.ascontiguousarray(obstacle_fraction, dtype=np.float64),
-                                   np.ascontiguousarray(rho_u, dtype=np.float64),
-                                   np.ascontiguousarray(rho_v, dtype=np.float64), float(strength), float(dt))
+        chi = np.ascontiguousarray(obstacle_fraction, dtype=np.float64)
+        strength, dt = float(strength), float(dt)
+        return (_touch_coefficients(chi, np.ascontiguousarray(rho_u, dtype=np.float64), strength, dt, 0),
+                _touch_coefficients(chi, np.ascontiguousarray(rho_v, dtype=np.float64), strength, dt, 1))
     if faces == "mean":
         chi_u, chi_v = face_fractions(obstacle_fraction)
         return strength * chi_u * rho_u / dt, strength * chi_v * rho_v / dt
@@ -90,21 +91,22 @@ def brinkman_coefficients(
 
 
 @njit(cache=True)
-def _touch_coefficients(chi, rho_u, rho_v, strength, dt):
-    """``strength χ_f ρ_f / dt`` on x and y faces, ``χ_f`` the smaller fraction of the
-    face's two cells, the one cell's on a domain face (the "touch" rule)."""
-    nx, ny = chi.shape
-    lam_u = np.empty((nx + 1, ny))
-    for i in range(nx + 1):
-        for j in range(ny):
-            chi_f = chi[0, j] if i == 0 else chi[nx - 1, j] if i == nx else min(chi[i - 1, j], chi[i, j])
-            lam_u[i, j] = strength * chi_f * rho_u[i, j] / dt
-    lam_v = np.empty((nx, ny + 1))
-    for i in range(nx):
-        for j in range(ny + 1):
-            chi_f = chi[i, 0] if j == 0 else chi[i, ny - 1] if j == ny else min(chi[i, j - 1], chi[i, j])
-            lam_v[i, j] = strength * chi_f * rho_v[i, j] / dt
-    return lam_u, lam_v
+def _touch_coefficients(chi, rho, strength, dt, axis):
+    """``strength χ_f ρ_f / dt`` on the faces normal to ``axis`` (x faces: 0, y faces: 1),
+    ``χ_f`` the smaller fraction of the face's two cells, the one cell's on a domain face
+    (the "touch" rule)."""
+    cells = chi.shape[axis]
+    lam = np.empty(rho.shape)
+    for i in range(lam.shape[0]):
+        for j in range(lam.shape[1]):
+            face = i if axis == 0 else j
+            if face == 0:
+                chi_f = chi[i, j]
+            else:
+                before = chi[i - 1, j] if axis == 0 else chi[i, j - 1]
+                chi_f = before if face == cells else min(before, chi[i, j])
+            lam[i, j] = strength * chi_f * rho[i, j] / dt
+    return lam
 
 
 def brinkman_force(
@@ -129,23 +131,21 @@ def brinkman_torque(
     of an x face."""
     cx, cy = centre
     lam_u, lam_v, u, v = (np.ascontiguousarray(a, dtype=np.float64) for a in (lam_u, lam_v, u, v))
-    return grid.cell_area * _brinkman_moment(lam_u, lam_v, u, v, grid.dx, grid.dy, float(cx), float(cy))
+    about_v = _face_moment(lam_v, v, 1, grid.dx, float(cx))
+    return grid.cell_area * (about_v - _face_moment(lam_u, u, 0, grid.dy, float(cy)))
 
 
 @njit(cache=True)
-def _brinkman_moment(lam_u, lam_v, u, v, dx, dy, cx, cy):
-    """``Σ (x − c_x) λ_v v − Σ (y − c_y) λ_u u`` over the y faces and the x faces."""
-    nx, ny = lam_v.shape[0], lam_u.shape[1]
-    about_u = 0.0
-    for i in range(nx + 1):
-        for j in range(ny):
-            about_u += ((j + 0.5) * dy - cy) * lam_u[i, j] * u[i, j]
-    about_v = 0.0
-    for i in range(nx):
-        arm = (i + 0.5) * dx - cx
-        for j in range(ny + 1):
-            about_v += arm * lam_v[i, j] * v[i, j]
-    return about_v - about_u
+def _face_moment(lam, velocity, axis, h, centre):
+    """``Σ r_a λ u`` over the faces normal to ``axis``, ``r_a`` the arm along the other axis
+    (``y − c_y`` of an x face, ``x − c_x`` of a y face; spacing ``h``, centre coordinate
+    ``centre``)."""
+    total = 0.0
+    for i in range(lam.shape[0]):
+        for j in range(lam.shape[1]):
+            arm = ((j if axis == 0 else i) + 0.5) * h - centre
+            total += arm * lam[i, j] * velocity[i, j]
+    return total
 
 
 @njit(cache=True)

@@ -97,7 +97,7 @@ class Footprint(NamedTuple):
 # ----------------------------------------------------------------------------- face fractions
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def window_value(values, a, b):
     """Footprint value at window index (a, b); zero outside the window."""
     if 0 <= a < values.shape[0] and 0 <= b < values.shape[1]:
@@ -105,7 +105,7 @@ def window_value(values, a, b):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def face_fraction(values, a, b, axis, first_face, last_face):
     """The body's fraction of the face before window cell (a, b) along ``axis`` (between
     cells (a - 1, b) and (a, b) for axis 0, (a, b - 1) and (a, b) for axis 1): the mean of
@@ -170,34 +170,35 @@ def held_faces(values, i0, j0, nx, ny, free_ends):
 
 
 @njit(cache=True)
-def _add_faces(matrix, rhs, velocity, weight, i0, j0, axis, h, centre):
-    """Add the window's faces normal to ``axis`` (weights ``weight``, zero: left out) to the
-    normal equations of the module docstring; ``h``, ``centre``: spacing and centre
-    coordinate along the other axis, which gives the lever ``l_f``."""
-    for a in range(weight.shape[0]):
-        for b in range(weight.shape[1]):
-            w = weight[a, b]
-            if w == 0.0:
-                continue
-            i, j = i0 + a, j0 + b
-            lever = -((j + 0.5) * h - centre) if axis == 0 else (i + 0.5) * h - centre
-            f = velocity[i, j]
-            matrix[axis, axis] += w
-            matrix[axis, 2] += w * lever
-            matrix[2, 2] += w * lever * lever
-            rhs[axis] += w * f
-            rhs[2] += w * lever * f
+def _add_faces(matrix, rhs, velocity, weight, marked, i0, j0, axis, h, centre):
+    """Add the marked faces normal to ``axis`` of the window at (i0, j0) to the normal
+    equations of the module docstring, with the weights ``weight`` of the full grid;
+    ``h``, ``centre``: spacing and centre coordinate along the other axis, which give the
+    lever ``l_f``."""
+    for a in range(marked.shape[0]):
+        for b in range(marked.shape[1]):
+            if marked[a, b]:
+                i, j = i0 + a, j0 + b
+                w = weight[i, j]
+                lever = -((j + 0.5) * h - centre) if axis == 0 else (i + 0.5) * h - centre
+                f = velocity[i, j]
+                matrix[axis, axis] += w
+                matrix[axis, 2] += w * lever
+                matrix[2, 2] += w * lever * lever
+                rhs[axis] += w * f
+                rhs[2] += w * lever * f
 
 
 @njit(cache=True)
-def rigid_face_fit(u, v, weight_u, weight_v, i0, j0, dx, dy, cx, cy):
+def rigid_face_fit(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
     """(U_x, U_y, ω) of the weighted least-squares rigid fit of the MAC velocity (u, v) over
-    the window's faces at (i0, j0) (module docstring), about (cx, cy): ``weight_u`` (ni + 1,
-    nj) on its x faces, ``weight_v`` (ni, nj + 1) on its y faces."""
+    the marked faces of the window at (i0, j0) (module docstring), about (cx, cy): x faces
+    ``on_u`` (ni + 1, nj) and y faces ``on_v`` (ni, nj + 1), weighted by ``weight_u``
+    (nx + 1, ny) and ``weight_v`` (nx, ny + 1) of the full grid."""
     matrix = np.zeros((3, 3))
     rhs = np.zeros(3)
-    _add_faces(matrix, rhs, u, weight_u, i0, j0, 0, dy, cy)
-    _add_faces(matrix, rhs, v, weight_v, i0, j0, 1, dx, cx)
+    _add_faces(matrix, rhs, u, weight_u, on_u, i0, j0, 0, dy, cy)
+    _add_faces(matrix, rhs, v, weight_v, on_v, i0, j0, 1, dx, cx)
     matrix[2, 0], matrix[2, 1] = matrix[0, 2], matrix[1, 2]
     return np.linalg.solve(matrix, rhs)
 
@@ -268,10 +269,13 @@ def rigid_motion(
     for k, fp in enumerate(footprints):
         values = np.ascontiguousarray(fp.values, dtype=np.float64)
         if method == "faces":
-            weight_u, weight_v = window_face_fractions(values, fp.i0, fp.j0, grid.nx, grid.ny)
-            if not (weight_u.any() and weight_v.any()):
+            cells = np.zeros((grid.nx, grid.ny))
+            cells[fp.window] = values
+            chi_u, chi_v = face_fractions(cells)
+            on_u, on_v = chi_u[fp.u_faces] > 0.0, chi_v[fp.v_faces] > 0.0
+            if not (on_u.any() and on_v.any()):
                 raise ValueError(f"body {k + 1} covers no face of the grid")
-            U[k, 0], U[k, 1], omega[k] = rigid_face_fit(u, v, weight_u, weight_v, fp.i0, fp.j0,
+            U[k, 0], U[k, 1], omega[k] = rigid_face_fit(u, v, chi_u, chi_v, on_u, on_v, fp.i0, fp.j0,
                                                         grid.dx, grid.dy, X[k, 0], X[k, 1])
             continue
         # the cells' sums and NumPy's solve: the penalised scheme's numbers, bit for bit

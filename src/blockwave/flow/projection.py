@@ -445,7 +445,6 @@ def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprin
     u, v = step.u.copy(), step.v.copy()
     rigid_u, rigid_v = np.zeros(u.shape, dtype=bool), np.zeros(v.shape, dtype=bool)
     free_ends = np.asarray(boundary.kinds) == OPEN
-    rho_u, rho_v = _f64(rho_u), _f64(rho_v)
     for k, footprint in enumerate(footprints):
         values = np.ascontiguousarray(footprint.values, dtype=np.float64)
         i0, j0 = footprint.i0, footprint.j0
@@ -453,9 +452,7 @@ def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprin
         if not (on_u.any() and on_v.any()):
             continue  # a body thinner than a cell
         cx, cy = centres[k]
-        mass_u = np.where(on_u, rho_u[footprint.u_faces], 0.0)  # the fit's weights: the held faces' densities
-        mass_v = np.where(on_v, rho_v[footprint.v_faces], 0.0)
-        motion = rigid_face_fit(u, v, mass_u, mass_v, i0, j0, grid.dx, grid.dy, cx, cy)
+        motion = rigid_face_fit(u, v, _f64(rho_u), _f64(rho_v), on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy)
         set_rigid_motion(u, v, on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy, motion)
         rigid_u[footprint.u_faces] |= on_u
         rigid_v[footprint.v_faces] |= on_v
