@@ -146,7 +146,7 @@ def rigid_fit(grid, state, solid_cells, centre):
     inside_u[1:-1] = solid_cells[:-1] & solid_cells[1:]
     inside_v = np.zeros(state.v.shape, dtype=bool)
     inside_v[:, 1:-1] = solid_cells[:, :-1] & solid_cells[:, 1:]
-    (xu, yu), (xv, yv) = grid.u_points(), grid.v_points()
+    (_, yu), (xv, _) = grid.u_points(), grid.v_points()
     n_u = int(inside_u.sum())
     rows = np.zeros((n_u + int(inside_v.sum()), 3))
     values = np.concatenate((state.u[inside_u], state.v[inside_v]))

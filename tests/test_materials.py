@@ -3,7 +3,7 @@ import numpy as np
 
 from blockwave.case import Case
 from blockwave.grid import Grid
-from blockwave.materials import Phase, _corner_value, corner_viscosity, mix
+from blockwave.materials import Phase, corner_value, corner_viscosity, mix
 from blockwave.simulation import Simulation
 
 AIR = Phase(1.2, 1.8e-5)
@@ -113,7 +113,7 @@ def test_corner_viscosity_of_four_fluid_cells_is_the_rule_at_every_corner():
     cell = rng.uniform(1e-5, 1e3, (9, 7))
     rigid = rng.uniform(size=(9, 7)) < 0.3
     corners = corner_viscosity(cell, rigid)
-    expected = [[_corner_value(cell, rigid, i, j) for j in range(8)] for i in range(10)]
+    expected = [[corner_value(cell, rigid, i, j) for j in range(8)] for i in range(10)]
     np.testing.assert_array_equal(corners, np.array(expected))
     fluid = corner_viscosity(cell, np.zeros_like(rigid))
     np.testing.assert_array_equal(fluid[1:-1, 1:-1], (cell[:-1, :-1] + cell[:-1, 1:] + cell[1:, :-1] + cell[1:, 1:]) / 4)

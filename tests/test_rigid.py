@@ -1,8 +1,9 @@
-"""Rigid-body state: disc mass properties, ballistic motion, energy and momentum."""
+"""Rigid-body state: disc mass properties, ballistic motion, energy and momentum, per-body
+arguments."""
 import numpy as np
 import pytest
 
-from blockwave.bodies.rigid import RigidBodies
+from blockwave.bodies.rigid import RigidBodies, as_centres, per_body
 
 
 def two_discs() -> RigidBodies:
@@ -56,3 +57,12 @@ def test_invalid_state_is_refused(kwargs):
     args.update(kwargs)
     with pytest.raises(ValueError):
         RigidBodies.discs(**args)
+
+
+def test_per_body_arguments_broadcast_scalars_and_check_centres():
+    values = np.array([1.0, 2.0, 3.0])
+    assert per_body(values, 3) is values  # already (n,) float64: not copied
+    np.testing.assert_array_equal(per_body(2.5, 3), [2.5, 2.5, 2.5])
+    np.testing.assert_array_equal(as_centres([(0.1, 0.2), (0.3, 0.4)], 2), [[0.1, 0.2], [0.3, 0.4]])
+    with pytest.raises(ValueError, match="centres"):
+        as_centres([0.1, 0.2], 2)

@@ -13,49 +13,43 @@ water's density keeps the matrix scaled as in the fluid.
 
 Viscosity is not mixed linearly where a body is: with a penalty viscosity μ_k ~ 1e6–1e10
 μ_w, a cell the body only clips (φ = 1 %) would get 1e4–1e8 μ_w and move rigidly with
-the body, which then behaves one cell larger than it is, dragging a coat of fluid (it
-floated a box 5 % of its height too high, slowed a disc settling in a viscous fluid to
-0.81 of Faxén's speed, and carried air down into the water behind a sinking disc). A
-cell moves with the body where the body holds at least half of it or most of its mass:
+the body, which then behaves one cell larger than it is, dragging a coat of fluid. A
+cell moves with the body where the body holds at least half of it
+(:data:`HELD_FRACTION`) or most of its mass:
 
     rigid  ⇔  Σ φ_k ≥ 1/2   or   Σ φ_k ρ_k ≥ (C + χ) ρ_w + (1 − C − Σφ_k − χ) ρ_a > 0.
 
 The first is a staircase with the body's area to O(h) and no bias, the right shape for
-the stresses (a disc settling in Stokes flow at 6 cells per diameter: 0.998 of Faxén's
-speed with it alone, 0.978 with both rules at twice the fluid's density). The second adds, for a body denser than its surroundings, the cells whose
+the stresses. The second adds, for a body denser than its surroundings, the cells whose
 momentum is mostly the body's: ``φ ≥ ρ_f / (ρ_k + ρ_f)``, 1/3 for a block of twice the
 fluid's density, 4e-4 for a block of 2500 kg/m³ in air, where every cut cell follows the
-body as its solid mass must (with φ ≥ 1/2 alone up to half a cell of solid at 1250
-kg/m³ moved as "air", pushed and shed each step: a disc bouncing in air lost 7 % of its
-rebound speed) while the air it drags weighs 1/2500 of the body.
+body as its solid mass must while the air it drags weighs 1/2500 of the body.
 
 Rigid cells of two bodies never touch, nor does a body's rigid cell touch a fixed
 obstacle: a rigid cell that shares a side or a corner with a rigid cell of another body
 (the body holding most of each cell, ``SolidField.owner``) or with a cell an obstacle cuts
 is fluid. Penalised bodies merge where their rigid cells meet, a side coupling their normal
-strains and a corner their shear (paper §2.1.4): two dense discs in air passing each other
-on tangent paths (the two-disc sweep's y = 2R) locked into one rotating dumbbell at a
-2-cell gap, D2 leaving at 0.19 m/s where the frictionless answer is rest. With one fluid
-cell between them at least, nothing but the fluid's own (air's) stresses acts between two
-bodies, as between two frictionless surfaces: the same pass leaves D2 at 1e-3 m/s. Likewise
-at an obstacle, whose Brinkman faces would hold a body's rigid cells at rest: a disc pushed
-to 1.2 cells from the sixteen-discs slope locked there, and the disc behind it, driven to
-the velocities of a free impact, ran 3 cells into it. The collision model keeps bodies 4.75
-cells apart and 2.75 from obstacles, so the rule acts only where it fails: tangent passes,
-and bodies it does not see in time or cannot stop. (Domain walls still hold a rigid cell
-next to them: a body locks to a wall within about a cell.) Then
+strains and a corner their shear (paper §2.1.4); with one fluid cell between them at
+least, nothing but the fluid's own stresses acts between two bodies, as between two
+frictionless surfaces. Likewise at an obstacle, whose Brinkman faces would hold a body's
+rigid cells at rest. The collision model keeps bodies 4.75 cells apart and 2.75 from
+obstacles, so the rule acts only where it fails: tangent passes, and bodies it does not
+see in time or cannot stop. (Domain walls still hold a rigid cell next to them: a body
+locks to a wall within about a cell.) Then
 
     μ_c = Σ φ_k μ_k / Σ φ_k                                       in rigid cells,
     μ_c = [(C + χ) μ_w + (1 − C − Σφ_k − χ) μ_a] / (1 − Σφ_k)        elsewhere (its fluid),
     μ_c = μ_a                                        in a cell all solid yet not rigid (between two bodies).
 
+What each rule does to settling, bouncing and passing bodies: docs/measurements/bodies.md.
+
 Staggered values (Harlow & Welch 1965):
 
 * face density for the momentum of u (x-faces) and v (y-faces): arithmetic mean
   of the two cells sharing the face, ``ρ_f = (ρ_L + ρ_R)/2``; a boundary face takes
-  its one interior cell. The same face density multiplies gravity and the
-  velocity's time derivative, so ``ρ_f g`` and the discrete ``∇p`` of a hydrostatic
-  column balance exactly (DESIGN.md, "Still water must stay still");
+  its one interior cell (:func:`face_mean`). The same face density multiplies gravity
+  and the velocity's time derivative, so ``ρ_f g`` and the discrete ``∇p`` of a
+  hydrostatic column balance exactly, face by face, and still water stays still;
 * shear viscosity at the cell corners, from the (up to four) cells that share the
   corner. Among fluid cells, the arithmetic mean. A corner whose cells are at least
   three quarters rigid (3 of 4 inside the domain, both on a wall, the one at a domain
@@ -228,22 +222,22 @@ def corner_viscosity(cell, rigid):
     nx, ny = cell.shape
     out = np.empty((nx + 1, ny + 1))
     for i in range(nx + 1):
-        out[i, 0] = _corner_value(cell, rigid, i, 0)
-        out[i, ny] = _corner_value(cell, rigid, i, ny)
+        out[i, 0] = corner_value(cell, rigid, i, 0)
+        out[i, ny] = corner_value(cell, rigid, i, ny)
     for j in range(1, ny):
-        out[0, j] = _corner_value(cell, rigid, 0, j)
-        out[nx, j] = _corner_value(cell, rigid, nx, j)
+        out[0, j] = corner_value(cell, rigid, 0, j)
+        out[nx, j] = corner_value(cell, rigid, nx, j)
     for i in range(1, nx):
         for j in range(1, ny):
             if rigid[i - 1, j - 1] | rigid[i - 1, j] | rigid[i, j - 1] | rigid[i, j]:
-                out[i, j] = _corner_value(cell, rigid, i, j)
-            else:  # four fluid cells, most corners: their mean, summed as _corner_value sums
+                out[i, j] = corner_value(cell, rigid, i, j)
+            else:  # four fluid cells, most corners: their mean, summed as corner_value sums
                 out[i, j] = (cell[i - 1, j - 1] + cell[i - 1, j] + cell[i, j - 1] + cell[i, j]) / 4.0
     return out
 
 
 @njit(cache=True)
-def _corner_value(cell, rigid, i, j):
+def corner_value(cell, rigid, i, j):
     """The viscosity of corner (i, j) from the (up to four) cells that share it."""
     nx, ny = cell.shape
     total = 0.0

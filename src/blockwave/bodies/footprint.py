@@ -31,8 +31,9 @@ velocity ``((u_W + u_E)/2, (v_S + v_N)/2)``, is :func:`rigid_motion`'s ``"cells"
 body clear of the domain edge the two are the same sums (summation by parts,
 ``Σ_f (φ_L + φ_R)/2 u_f = Σ_c φ_c (u_W + u_E)/2``, and the levers of a face and of its
 cells are equal), and they differ only on the domain faces. About ``X`` rather than the
-discrete centroid (where ``L = 0``) the fit still returns ``U`` at ``X``, and it recovers
-any rigid field to round-off, at any position and angle.
+discrete centroid (where ``L = 0``) the fit still returns ``U`` at ``X``; it recovers any
+rigid field to round-off, at any position and angle, and is second-order accurate for
+smooth non-rigid fields (docs/measurements/bodies.md).
 """
 from __future__ import annotations
 

@@ -16,7 +16,11 @@ the velocities, :meth:`RigidBodies.move` adds ``V dt`` to the centres and ``omeg
 to the angles. Applied in this order they form the semi-implicit (symplectic) Euler
 step used by :mod:`blockwave.bodies.rigidsim`; within a step the motion is then
 exactly linear, which is what the contact prediction of
-:mod:`blockwave.bodies.collide` assumes (DESIGN's corrected eq. 9).
+:mod:`blockwave.bodies.collide` assumes: it solves for the time at which the gap between
+two bodies moving linearly closes.
+
+:func:`per_body` and :func:`as_centres` turn the arguments of the per-body functions of
+:mod:`blockwave.bodies` (a scalar or one value per body; centres) into these arrays.
 """
 from __future__ import annotations
 
@@ -61,7 +65,7 @@ class RigidBodies:
         velocities=None,
         spins=None,
         restitution=1.0,
-    ) -> "RigidBodies":
+    ) -> RigidBodies:
         """Discs of given centres (n, 2), radii and density (scalars or (n,) arrays)."""
         X = np.atleast_2d(np.asarray(centres, dtype=np.float64))
         n = X.shape[0]
@@ -81,7 +85,7 @@ class RigidBodies:
         """Body ids as in the identification array: 1..n."""
         return np.arange(1, self.n + 1)
 
-    def copy(self) -> "RigidBodies":
+    def copy(self) -> RigidBodies:
         return RigidBodies(*(getattr(self, f.name).copy() for f in fields(self)))
 
     def move(self, dt: float) -> None:
