@@ -55,6 +55,7 @@ __all__ = [
     "window_face_fractions",
     "face_fractions",
     "held_faces",
+    "face_lever",
     "rigid_face_fit",
     "rigid_cell_moments",
     "set_rigid_motion",
@@ -170,19 +171,24 @@ def held_faces(values, i0, j0, nx, ny, free_ends):
 # ----------------------------------------------------------------------------- rigid fit
 
 
+@njit(cache=True, inline="always")
+def face_lever(i, j, axis, h, centre):
+    """The lever ``l_f`` of ω in the rigid velocity of face (i, j) normal to ``axis``:
+    ``−(y_f − c_y)`` on an x face, ``x_f − c_x`` on a y face (``h``, ``centre``: spacing and
+    centre coordinate along the other axis)."""
+    return -((j + 0.5) * h - centre) if axis == 0 else (i + 0.5) * h - centre
+
+
 @njit(cache=True)
 def _add_faces(matrix, rhs, velocity, weight, marked, i0, j0, axis, h, centre):
     """Add the marked faces normal to ``axis`` of the window at (i0, j0) to the normal
-    equations of the module docstring, with the weights ``weight`` of the full grid;
-    ``h``, ``centre``: spacing and centre coordinate along the other axis, which give the
-    lever ``l_f``."""
+    equations of the module docstring, with the weights ``weight`` of the full grid
+    (``h``, ``centre``: as :func:`face_lever`)."""
     for a in range(marked.shape[0]):
         for b in range(marked.shape[1]):
             if marked[a, b]:
                 i, j = i0 + a, j0 + b
-                w = weight[i, j]
-                lever = -((j + 0.5) * h - centre) if axis == 0 else (i + 0.5) * h - centre
-                f = velocity[i, j]
+                w, lever, f = weight[i, j], face_lever(i, j, axis, h, centre), velocity[i, j]
                 matrix[axis, axis] += w
                 matrix[axis, 2] += w * lever
                 matrix[2, 2] += w * lever * lever
@@ -214,13 +220,11 @@ def set_rigid_motion(u, v, on_u, on_v, i0, j0, dx, dy, cx, cy, motion):
 
 @njit(cache=True)
 def _set_faces(velocity, marked, i0, j0, axis, h, centre, along, omega):
-    """``U_a + ω l_f`` on the marked faces normal to ``axis`` (lever as :func:`_add_faces`)."""
+    """``U_a + ω l_f`` on the marked faces normal to ``axis`` (:func:`face_lever`)."""
     for a in range(marked.shape[0]):
         for b in range(marked.shape[1]):
             if marked[a, b]:
-                i, j = i0 + a, j0 + b
-                lever = -((j + 0.5) * h - centre) if axis == 0 else (i + 0.5) * h - centre
-                velocity[i, j] = along + omega * lever
+                velocity[i0 + a, j0 + b] = along + omega * face_lever(i0 + a, j0 + b, axis, h, centre)
 
 
 @njit(cache=True)
