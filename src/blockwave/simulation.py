@@ -62,8 +62,9 @@ from pathlib import Path
 import numpy as np
 
 from .bodies.collision.contact_model import ContactModel
+from .bodies.ensemble import Ensemble
+from .bodies.solids import SolidField
 from .constants import BODY_CELL_FRACTION, time_tolerance
-from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
 from .flow.lagrangian import ALSettings, al_step
 from .flow.projection import ProjectionSettings, explicit_time_step, impose_rigid_motion, projection_step

@@ -16,7 +16,11 @@ the velocities, :meth:`RigidBodies.move` adds ``V dt`` to the centres and ``omeg
 to the angles. Applied in this order they form the semi-implicit (symplectic) Euler
 step used by :mod:`blockwave.bodies.rigidsim`; within a step the motion is then
 exactly linear, which is what the contact prediction of
-:mod:`blockwave.bodies.collision.prediction` assumes (eq. 9).
+:mod:`blockwave.bodies.collision.prediction` assumes: it solves for the time at which the
+gap between two bodies moving linearly closes (eq. 9).
+
+:func:`per_body` and :func:`as_centres` turn the arguments of the per-body functions of
+:mod:`blockwave.bodies` (a scalar or one value per body; centres) into these arrays.
 """
 from __future__ import annotations
 
@@ -100,3 +104,17 @@ class RigidBodies:
     def momentum(self) -> np.ndarray:
         """Total linear momentum, shape (2,)."""
         return self.mass @ self.V
+
+
+def per_body(values, n: int) -> np.ndarray:
+    """``values`` (a scalar or (n,)) as float64 (n,), broadcast only where it must be."""
+    values = np.asarray(values, dtype=np.float64)
+    return values if values.shape == (n,) else np.broadcast_to(values, (n,))
+
+
+def as_centres(centres, n: int) -> np.ndarray:
+    """``centres`` as float64 (n, 2), one row per body."""
+    X = np.asarray(centres, dtype=np.float64).reshape(-1, 2)
+    if X.shape[0] != n:
+        raise ValueError(f"need {n} centres, got {X.shape[0]}")
+    return X
