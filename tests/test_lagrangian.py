@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
+from blockwave.flow.differential import divergence, hydrostatic_pressure
 from blockwave.flow.lagrangian import ALSettings, al_step, augmentation_parameter
-from blockwave.flow.operators import divergence, hydrostatic_pressure
 from blockwave.grid import FREE_SLIP, INFLOW, NO_SLIP, OPEN, Boundary, Grid
 
 AIR, WATER = (1.2, 1.8e-5), (1000.0, 1.0e-3)

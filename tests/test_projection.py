@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_ensemble import TANK
 
 from blockwave.case import Case
-from blockwave.flow.operators import MomentumOperator, convection_correction, divergence, hydrostatic_pressure
+from blockwave.flow.convection import convection_correction
+from blockwave.flow.differential import divergence, hydrostatic_pressure
+from blockwave.flow.momentum_matrix import MomentumOperator
 from blockwave.flow.projection import (
     ProjectionSettings,
     _rigid_faces,
@@ -20,10 +23,19 @@ from blockwave.flow.projection import (
     predictor,
     projection_step,
 )
-from blockwave.grid import FREE_SLIP, INFLOW, LEFT, NO_SLIP, OPEN, RIGHT, TOP, Boundary, Grid
+from blockwave.grid import (
+    FREE_SLIP,
+    INFLOW,
+    LEFT,
+    NO_SLIP,
+    OPEN,
+    RIGHT,
+    TOP,
+    Boundary,
+    Grid,
+)
 from blockwave.materials import x_face_mean, y_face_mean
 from blockwave.simulation import Simulation
-from test_ensemble import TANK
 
 
 def random_state(grid: Grid, seed: int = 0):

@@ -63,12 +63,17 @@ import numpy as np
 from .bodies.contacts import ContactModel
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
+from .flow.differential import hydrostatic_pressure
 from .flow.lagrangian import ALSettings, al_step
-from .flow.projection import ProjectionSettings, explicit_time_step, impose_rigid_motion, projection_step
-from .flow.operators import hydrostatic_pressure
+from .flow.projection import (
+    ProjectionSettings,
+    explicit_time_step,
+    impose_rigid_motion,
+    projection_step,
+)
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
-from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
 from .interrupt import StopOnSignals
+from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
 from .output.checkpoint import FILE_NAME as CHECKPOINT_FILE
 from .output.checkpoint import check_restartable, read_checkpoint, write_checkpoint
 from .output.recorder import Recorder

@@ -7,7 +7,7 @@ convection linearised about u^n): within a step, for k = 0, 1, ...::
     p^{k+1}   = p^k - r div u^{k+1}
 
 with ``A = rho_f/dt + rho_f (u^n.grad) - div[mu (grad + grad^T)] - grad(r div)`` from
-:mod:`blockwave.flow.operators`, ``f`` the body force per volume on the faces and
+:mod:`blockwave.flow.momentum_matrix`, ``f`` the body force per volume on the faces and
 ``DC`` the deferred correction of the convective flux (second order, TVD),
 evaluated with the latest iterate u^k (u^0 = u^n). A is
 built and factorised once per step; each iteration is one solve. The iteration is
@@ -38,8 +38,8 @@ along with Uzawa, fewer correction sweeps per step; K = 1e4 is the default.
 The pressure update uses ``r_p = r``, inside the range 0 < r_p < 2 r in which
 Uzawa on the augmented Lagrangian converges for uniform r (Fortin & Glowinski).
 
-Cost: per step the matrix (:class:`~blockwave.flow.operators.MomentumOperator`), the
-face fluxes of the deferred correction (:class:`~blockwave.flow.operators.ConvectionCorrection`)
+Cost: per step the matrix (:class:`~blockwave.flow.momentum_matrix.MomentumOperator`), the
+face fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`)
 and the factorisation; per iteration one solve, the correction of the iterate, ``G p``,
 ``D u`` and the pressure update, written into buffers kept for the step. Dam break with
 obstacle (its first 41 steps at CFL 0.9, dt <= 0.01 s, van Leer), stepped alternately
@@ -63,8 +63,11 @@ import numpy as np
 from numba import njit
 
 from ..grid import Boundary, Grid
+from .boundary import boundary_arrays
+from .convection import LIMITERS, ConvectionCorrection
+from .differential import divergence, packed_gradient
 from .linsolve import DEFAULT_BACKEND, LinearSolver, linear_solver
-from .operators import LIMITERS, ConvectionCorrection, MomentumOperator, boundary_arrays, divergence, packed_gradient
+from .momentum_matrix import MomentumOperator
 
 
 @dataclass

@@ -76,7 +76,8 @@ from __future__ import annotations
 import ctypes
 import os
 import weakref
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 from scipy.sparse import csr_matrix

@@ -6,7 +6,7 @@ grid (:mod:`blockwave.grid`),
     div( beta grad phi ) = div(u*) / dt,        beta = 1 / rho_f  on the faces,
 
 written here as the symmetric positive (semi-)definite system ``A phi = b`` with
-``A = -D beta G`` (D, G the divergence and gradient of :mod:`blockwave.flow.operators`),
+``A = -D beta G`` (D, G the divergence and gradient of :mod:`blockwave.flow.differential`),
 ``b = -div(u*)/dt``. Per cell (i, j), with the face couplings ``gx = beta / hx^2``,
 ``gy = beta / hy^2``::
 

@@ -98,20 +98,17 @@ import numpy as np
 from numba import njit
 
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Boundary, Grid
+from .boundary import (
+    boundary_arrays,
+    pad,
+    padded_density,
+    u_is_dirichlet,
+    v_is_dirichlet,
+)
+from .convection import LIMITERS, face_correction, upwind
+from .differential import divergence, pressure_gradient
 from .lagrangian import ALResult
 from .multigrid import PoissonMultigrid
-from .operators import (
-    LIMITERS,
-    _face_correction,
-    _pad,
-    _u_is_dirichlet,
-    _upwind,
-    _v_is_dirichlet,
-    boundary_arrays,
-    divergence,
-    padded_density,
-    pressure_gradient,
-)
 
 VISCOUS_SAFETY = 0.5  # of the forward-Euler limit rho_f / d_f
 RIGID_CONDUCTANCE = 1e-6  # of 1/rho on the bodies' rigid faces in the second projection
@@ -163,7 +160,7 @@ def _face_terms(w, x0, x1, x2, x3, r1, r2, stress, limiter, time_per_length):
     correction = 0.0
     if limiter != 0:
         courant = min(abs(w) * time_per_length, 1.0)
-        correction = w * _upwind(w, r1, r2) * (1.0 - courant) * _face_correction(w, x0, x1, x2, x3, limiter)
+        correction = w * upwind(w, r1, r2) * (1.0 - courant) * face_correction(w, x0, x1, x2, x3, limiter)
     return (stress - (into_behind * r2 * rise + correction), stress - (correction - into_front * r1 * rise),
             _density_flux(into_behind, r2 - r1), _density_flux(into_front, r1 - r2))
 
@@ -264,7 +261,7 @@ def _u_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_u, lam_u, dt, limiter, u,
             _u_centre_faces(U, R, mu_c, i, dx, dt, limiter, east)
         else:
             east[:] = 0.0
-        if _u_is_dirichlet(i, bc):
+        if u_is_dirichlet(i, bc):
             u[i, :] = normal[LEFT if i == 0 else RIGHT, :ny]
             rho[i, :] = R[i + 2, 2:ny + 2]
             continue
@@ -287,7 +284,7 @@ def _v_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_v, lam_v, dt, limiter, v,
     nx, ny, normal = bc[0], bc[1], bc[3]
     x_faces = np.empty((2, 4, ny + 1))
     centres = np.zeros((4, ny + 2))
-    ends = ((0, BOTTOM, _v_is_dirichlet(0, bc)), (ny, TOP, _v_is_dirichlet(ny, bc)))
+    ends = ((0, BOTTOM, v_is_dirichlet(0, bc)), (ny, TOP, v_is_dirichlet(ny, bc)))
     _v_corner_faces(U, V, R, shear, 0, dt / dx, limiter, x_faces[0])
     for i in range(nx):
         west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
@@ -310,7 +307,7 @@ def predictor(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c,
     """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring."""
     bc = boundary_arrays(grid, boundary)
     U, V = np.empty((grid.nx + 5, grid.ny + 4)), np.empty((grid.nx + 4, grid.ny + 5))
-    _pad(grid.pack(u_n, v_n), bc, U, V)  # two ghost layers, U[i + 2, j + 2] = u(i, j)
+    pad(grid.pack(u_n, v_n), bc, U, V)  # two ghost layers, U[i + 2, j + 2] = u(i, j)
     Ru, Rv = padded_density(_f64(rho_u), _f64(rho_v))
     shear = _corner_shear(U, V, _f64(mu_corner), grid.dx, grid.dy)
     lam_u, lam_v = _penalty_faces(grid, penalty)
