@@ -23,7 +23,7 @@ Per step n → n+1 (Δtⁿ chosen below):
 Time step: ``Δt = min(dt_max, cfl·min(dx/|u|max, dy/|v|max), 1.2·Δtⁿ⁻¹)``, bodies
 moving at most a quarter cell per step (the last steps split so the run lands on
 its end time); the projection scheme also keeps its explicit predictor's bound
-(:func:`~blockwave.flow.projection.explicit_time_step`: every momentum CV's outflow
+(:func:`~blockwave.flow.explicit_limit.explicit_time_step`: every momentum CV's outflow
 Courant number ≤ cfl, and the viscous limit). For the implicit scheme the CFL bound is
 the interface's accuracy (it has no stability limit), so a case without water (one
 fluid) steps by dt_max. ``cfl`` may reach 1: the VOF advects with the new velocity
@@ -64,13 +64,9 @@ from .bodies.contacts import ContactModel
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
 from .flow.differential import hydrostatic_pressure
+from .flow.explicit_limit import explicit_time_step
 from .flow.lagrangian import ALSettings, al_step
-from .flow.projection import (
-    ProjectionSettings,
-    explicit_time_step,
-    impose_rigid_motion,
-    projection_step,
-)
+from .flow.projection import ProjectionSettings, impose_rigid_motion, projection_step
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
 from .interrupt import StopOnSignals
 from .materials import Materials, Phase, mix, x_face_mean, y_face_mean

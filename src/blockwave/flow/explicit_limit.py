@@ -1,0 +1,92 @@
+"""The time-step bound of the explicit predictor: outflow Courant number and viscous limit.
+
+Forward Euler on the predictor of :mod:`blockwave.flow.predictor` stays positive (its new
+value a convex combination of the old ones) while every momentum control volume keeps
+
+    dt (sum_out |F_k| / V + d_f / rho_f) <= 1,
+
+``F_k`` the volume fluxes out of its faces, ``d_f`` the diagonal of the viscous operator on its
+face and ``rho_f`` its face density. :func:`explicit_time_step` is the largest dt with
+
+* the outflow Courant number ``dt sum_out |F_k| / V <= cfl`` (<= 1): the positivity of the
+  donor-cell part (interFoam's Courant number for a divergence-free flow), which keeps rho*
+  within the densities of its stencil;
+* the viscous term within :data:`VISCOUS_SAFETY` of forward Euler's limit ``dt <= rho_f / d_f``
+  (Gershgorin: the eigenvalues of the viscous operator are below ``2 d_f / rho_f``);
+* both rates together within the positivity bound above.
+
+The viscous rate takes rho_f for rho*, which differs from it only across an interface, where
+rho* >= (1 - sum_in nu_k) rho_f and the CFL step is far below this bound. For water and air
+the viscous bound lies far above the CFL step; it sets the step of viscous single-fluid cases
+(docs/measurements/flow.md).
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..grid import OPEN, Boundary, Grid
+
+VISCOUS_SAFETY = 0.5  # of the forward-Euler limit rho_f / d_f
+
+
+@njit(cache=True)
+def _viscous_rate(rho_u, rho_v, mu_c, mu_k, dx, dy):
+    """max over faces of d_f / rho_f, d_f the diagonal of the viscous operator (1/s)."""
+    nx, ny = mu_c.shape
+    worst = 0.0
+    for i in range(nx + 1):
+        for j in range(ny):
+            normal = (mu_c[i, j] if i < nx else 0.0) + (mu_c[i - 1, j] if i > 0 else 0.0)
+            d = 2.0 * normal / (dx * dx) * (1.0 if 0 < i < nx else 2.0) + (mu_k[i, j] + mu_k[i, j + 1]) / (dy * dy)
+            worst = max(worst, d / rho_u[i, j])
+    for i in range(nx):
+        for j in range(ny + 1):
+            normal = (mu_c[i, j] if j < ny else 0.0) + (mu_c[i, j - 1] if j > 0 else 0.0)
+            d = 2.0 * normal / (dy * dy) * (1.0 if 0 < j < ny else 2.0) + (mu_k[i, j] + mu_k[i + 1, j]) / (dx * dx)
+            worst = max(worst, d / rho_v[i, j])
+    return worst
+
+
+@njit(cache=True)
+def _convective_rate(u, v, dx, dy, open_sides):
+    """max over the momentum CVs of their outflow rate ``sum_out |F_f| / V`` (1/s), bounded by
+    that of the cells: a CV's transport velocities are means of two cells' face velocities,
+    so its rate is at most the mean of the two cells' (convexity of max(., 0)); the half
+    CVs on OPEN sides (``open_sides``: left, right, bottom, top) by their one inner face."""
+    nx, ny = v.shape[0], u.shape[1]
+    worst = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            across = (max(u[i + 1, j], 0.0) - min(u[i, j], 0.0)) / dx
+            along = (max(v[i, j + 1], 0.0) - min(v[i, j], 0.0)) / dy
+            worst = max(worst, across + along)
+            if (open_sides[0] and i == 0) or (open_sides[1] and i == nx - 1):
+                face, inner = (0, 1) if i == 0 else (nx, nx - 1)
+                worst = max(worst, 2.0 * max(abs(u[face, j]), abs(u[inner, j])) / dx + along)
+            if (open_sides[2] and j == 0) or (open_sides[3] and j == ny - 1):
+                face, inner = (0, 1) if j == 0 else (ny, ny - 1)
+                worst = max(worst, 2.0 * max(abs(v[i, face]), abs(v[i, inner])) / dy + across)
+    return worst
+
+
+def explicit_time_step(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, mu_c, mu_corner, cfl: float) -> float:
+    """The largest dt the explicit predictor allows (module docstring): every momentum CV's
+    outflow Courant number ``dt sum_out |F_f| / V <= cfl``, the viscous term within
+    :data:`VISCOUS_SAFETY` of its forward-Euler limit, and both together within the
+    positivity of forward Euler, ``dt (convective + viscous rate) <= 1``."""
+    convective = _convective_rate(_f64(u), _f64(v), grid.dx, grid.dy, np.asarray(boundary.kinds) == OPEN)
+    viscous = _viscous_rate(_f64(rho_u), _f64(rho_v), _f64(mu_c), _f64(mu_corner), grid.dx, grid.dy)
+    bounds = [np.inf]
+    if convective > 0.0:
+        bounds.append(cfl / convective)
+    if viscous > 0.0:
+        bounds.append(VISCOUS_SAFETY / viscous)
+    if convective + viscous > 0.0:
+        bounds.append(1.0 / (convective + viscous))
+    return min(bounds)
+
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)

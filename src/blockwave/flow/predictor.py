@@ -1,0 +1,249 @@
+"""The explicit predictor of the projection scheme: convection, viscous stress and Brinkman term.
+
+Forward Euler on the momentum balance of the control volume (CV) of each velocity unknown of
+the MAC grid, the density carried by the same mass fluxes as the momentum (Rudman 1998, Int.
+J. Numer. Meth. Fluids 28, 357; Bussmann, Kothe & Sicilian 2002, ASME FEDSM2002-31125; on a
+staggered grid as Nangia, Griffith, Patankar & Bhalla 2019, J. Comput. Phys. 390, 548)::
+
+    rho* = rho_f - dt (1/V) sum_k F_k (rho_k - rho_f)
+    (rho* + lambda dt) u* = rho* u^n + dt [ -(1/V) sum_k m_k (u_k - u^n) + div(mu (grad u^n + grad u^n^T))
+                                            - G p^n + f ]
+
+* convection: over the faces k of the CV, ``F_k`` the volume flux of the transport velocity
+  (the mean of the two faces' u^n, as in :mod:`blockwave.flow.convection`), ``rho_k`` the
+  upwind face density and ``m_k = F_k rho_k`` the mass flux; ``u_k`` the first-order upwind
+  face value plus the limited (van Leer or MC) MUSCL correction times ``1 - nu_k``,
+  ``nu_k = |w_k| dt / L`` the face's Courant number (w the transport velocity, L the distance
+  between the two CV centres it separates): Sweby's flux-limited Lax-Wendroff form (Sweby
+  1984, SIAM J. Numer. Anal. 21, 995), TVD in one dimension for any Courant number up to 1
+  and second order in time as well as space where the limiter is inactive; the plain
+  correction with forward Euler is TVD only up to 1/2. Density and momentum move with the
+  same mass fluxes (``rho* u* - rho_f u^n`` is ``-dt (1/V) sum_k (m_k u_k - F_k rho_f u^n)``),
+  so the velocity that water brings into a CV enters with the water's mass: a face an
+  interface crosses takes the mass-weighted mean velocity. Where the density is uniform over
+  the stencil, rho* = rho_f and the terms are the advective form's, bit for bit. rho* is the
+  convex combination ``(1 - sum_in nu_k) rho_f + sum_in nu_k rho_k`` (nu_k = |F_k| dt / V over
+  the inflow faces), bounded by the densities of the stencil while the outflow Courant number
+  of every CV is at most 1 (:mod:`blockwave.flow.explicit_limit`); it serves this step only
+  (the next step's face densities are the VOF's);
+* viscosity: the full stress ``div[mu (grad u + grad u^T)]`` with mu at cell centres (normal
+  stresses) and corners (shear), the stencil of the implicit matrix, explicit;
+* Brinkman term of fixed obstacles ``lambda u``: implicit and diagonal (Angot, Bruneau &
+  Fabrie 1999, Numer. Math. 81, 497);
+* boundaries: the prescribed normal velocities (walls, inflow) stay on their faces; the
+  boundary face of a half CV (OPEN) carries nothing (zero normal gradient), and p = 0 on it.
+
+The terms are evaluated face by face (:func:`_face_terms`): each CV face's transport
+velocity, upwind density, limited MUSCL value and viscous stress once, one column of faces at
+a time into small work arrays (the x-faces of the u-CVs lie at the cell centres, their
+y-faces at the corners, and the other way round for v; the corner shear stress serves both),
+and each CV adds those of the two faces it lies behind and subtracts those of the two it lies
+in front of.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..grid import BOTTOM, LEFT, RIGHT, TOP, Boundary, Grid
+from .boundary import (
+    boundary_arrays,
+    pad,
+    padded_density,
+    u_is_dirichlet,
+    v_is_dirichlet,
+)
+from .convection import LIMITERS, face_correction, upwind
+
+
+@njit(cache=True, inline="always")
+def _density_flux(velocity, difference):
+    """``velocity * difference``, exactly 0 where the two densities are equal, whatever the
+    velocity (a uniform density stays uniform even when a velocity has overflowed)."""
+    return velocity * difference if difference != 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _face_terms(w, x0, x1, x2, x3, r1, r2, stress, limiter, time_per_length):
+    """What one CV face gives the CV behind it (value x1, density r1) and the one in front
+    (x2, r2), the carried velocity x0..x3 along the line through the face, ``w`` its
+    transport velocity and ``stress`` its viscous stress: for each of the two CVs P,
+    ``stress - m (x_f - x_P)`` and ``w (rho_f - rho_P)``, with ``rho_f`` the upwind density,
+    ``m = w rho_f`` and ``x_f`` the upwind value plus the limited MUSCL correction times
+    ``1 - nu``, nu = |w| dt / L the face's Courant number (``time_per_length`` = dt / L;
+    module docstring). Returned as (momentum behind, momentum in front, density behind, density
+    in front), the rows 0-3 of the work arrays; the CV behind adds its two, the one in
+    front subtracts its two (:func:`_cv_star`)."""
+    into_behind, into_front = min(w, 0.0), max(w, 0.0)
+    rise = x2 - x1
+    correction = 0.0
+    if limiter != 0:
+        courant = min(abs(w) * time_per_length, 1.0)
+        correction = w * upwind(w, r1, r2) * (1.0 - courant) * face_correction(w, x0, x1, x2, x3, limiter)
+    return (stress - (into_behind * r2 * rise + correction), stress - (correction - into_front * r1 * rise),
+            _density_flux(into_behind, r2 - r1), _density_flux(into_front, r1 - r2))
+
+
+@njit(cache=True)
+def _corner_shear(U, V, mu_k, dx, dy):
+    """The shear stress ``mu (du/dy + dv/dx)`` at the corners (padded velocities): the y-faces
+    of the u-CVs and the x-faces of the v-CVs."""
+    shear = np.empty(mu_k.shape)
+    for i in range(mu_k.shape[0]):
+        a = i + 2
+        for j in range(mu_k.shape[1]):
+            b = j + 2
+            shear[i, j] = mu_k[i, j] * ((U[a, b] - U[a, b - 1]) / dy + (V[a, b] - V[a - 1, b]) / dx)
+    return shear
+
+
+@njit(cache=True, inline="always")
+def _u_centre_faces(U, R, mu_c, i, dx, dt, limiter, terms):
+    """:func:`_face_terms` of the x-faces of the u-CVs at the cell centres (i, j), between
+    u(i, j) and u(i + 1, j), into ``terms[:, j]`` (padded U and R)."""
+    a = i + 2
+    for j in range(terms.shape[1]):
+        b = j + 2
+        stress = 2.0 * mu_c[i, j] * (U[a + 1, b] - U[a, b]) / dx
+        terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
+            0.5 * (U[a, b] + U[a + 1, b]), U[a - 1, b], U[a, b], U[a + 1, b], U[a + 2, b], R[a, b], R[a + 1, b],
+            stress, limiter, dt / dx)
+
+
+@njit(cache=True, inline="always")
+def _u_corner_faces(U, V, R, shear, i, dt_per_dy, limiter, terms):
+    """:func:`_face_terms` of the y-faces of the u-CVs at the corners (i, j), between u(i, j - 1)
+    and u(i, j), into ``terms[:, j]``."""
+    a = i + 2
+    for j in range(terms.shape[1]):
+        b = j + 2
+        terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
+            0.5 * (V[a - 1, b] + V[a, b]), U[a, b - 2], U[a, b - 1], U[a, b], U[a, b + 1], R[a, b - 1], R[a, b],
+            shear[i, j], limiter, dt_per_dy)
+
+
+@njit(cache=True, inline="always")
+def _v_corner_faces(U, V, R, shear, i, dt_per_dx, limiter, terms):
+    """:func:`_face_terms` of the x-faces of the v-CVs at the corners (i, j), between v(i - 1, j)
+    and v(i, j), into ``terms[:, j]``."""
+    a = i + 2
+    for j in range(terms.shape[1]):
+        b = j + 2
+        terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
+            0.5 * (U[a, b - 1] + U[a, b]), V[a - 2, b], V[a - 1, b], V[a, b], V[a + 1, b], R[a - 1, b], R[a, b],
+            shear[i, j], limiter, dt_per_dx)
+
+
+@njit(cache=True, inline="always")
+def _v_centre_faces(V, R, mu_c, i, dy, dt, limiter, terms):
+    """:func:`_face_terms` of the y-faces of the v-CVs at the cell centres (i, j), between
+    v(i, j) and v(i, j + 1), into ``terms[:, j + 1]`` (columns 0 and ny + 1, the boundary
+    faces of the half CVs, carry nothing: zero normal gradient)."""
+    a = i + 2
+    for j in range(terms.shape[1] - 2):
+        b = j + 2
+        stress = 2.0 * mu_c[i, j] * (V[a, b + 1] - V[a, b]) / dy
+        terms[0, j + 1], terms[1, j + 1], terms[2, j + 1], terms[3, j + 1] = _face_terms(
+            0.5 * (V[a, b] + V[a, b + 1]), V[a, b - 1], V[a, b], V[a, b + 1], V[a, b + 2], R[a, b], R[a, b + 1],
+            stress, limiter, dt / dy)
+
+
+@njit(cache=True, inline="always")
+def _cv_star(x, rho, west, east, ends, j, inv_lx, inv_ly, force, pressure_gradient, lam, dt):
+    """(u*, rho*) of CV j of a column from the :func:`_face_terms` of its faces, ``west[:, j]``,
+    ``east[:, j]``, ``ends[:, j]`` (south) and ``ends[:, j + 1]`` (north): rows 0 (momentum)
+    and 2 (density) of the faces it lies behind (east, north) added, rows 1 and 3 of those it
+    lies in front of (west, south) subtracted::
+
+        rho* = rho - dt (1/V) sum_f F_f (rho_f - rho)
+        (rho* + lam dt) u* = rho* u^n + dt (visc - (1/V) sum_f m_f (u_f - u^n) + f - G p)"""
+    flux = inv_lx * (east[0, j] - west[1, j]) + inv_ly * (ends[0, j + 1] - ends[1, j])
+    drho = inv_lx * (east[2, j] - west[3, j]) + inv_ly * (ends[2, j + 1] - ends[3, j])
+    rho_star = rho - dt * drho
+    return (rho_star * x + dt * (flux + (force - pressure_gradient))) / (rho_star + lam * dt), rho_star
+
+
+@njit(cache=True, error_model="numpy")
+def _u_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_u, lam_u, dt, limiter, u, rho):
+    """(u*, rho*) into ``(u, rho)`` column by column (:func:`_cv_star`), the terms of each CV
+    face computed once: the x-faces (cell centres) of cell columns i - 1 and i, the y-faces
+    (corners) of column i. On Dirichlet faces the prescribed normal velocity and rho_f^n;
+    the boundary face of a half CV (OPEN) carries nothing (zero normal gradient), and
+    p = 0 on it. The two columns of x-faces alternate in one buffer."""
+    nx, ny, normal = bc[0], bc[1], bc[3]
+    x_faces = np.zeros((2, 4, ny))
+    corners = np.empty((4, ny + 1))
+    for i in range(nx + 1):
+        west, east = x_faces[(i + 1) % 2], x_faces[i % 2]
+        if i < nx:
+            _u_centre_faces(U, R, mu_c, i, dx, dt, limiter, east)
+        else:
+            east[:] = 0.0
+        if u_is_dirichlet(i, bc):
+            u[i, :] = normal[LEFT if i == 0 else RIGHT, :ny]
+            rho[i, :] = R[i + 2, 2:ny + 2]
+            continue
+        _u_corner_faces(U, V, R, shear, i, dt / dy, limiter, corners)
+        if 0 < i < nx:
+            for j in range(ny):
+                u[i, j], rho[i, j] = _cv_star(U[i + 2, j + 2], R[i + 2, j + 2], west, east, corners, j, 1.0 / dx,
+                                              1.0 / dy, force_u[i, j], (p[i, j] - p[i - 1, j]) / dx, lam_u[i, j], dt)
+        else:
+            for j in range(ny):
+                gradient = ((p[i, j] if i < nx else 0.0) - (p[i - 1, j] if i > 0 else 0.0)) / (0.5 * dx)
+                u[i, j], rho[i, j] = _cv_star(U[i + 2, j + 2], R[i + 2, j + 2], west, east, corners, j, 2.0 / dx,
+                                              1.0 / dy, force_u[i, j], gradient, lam_u[i, j], dt)
+
+
+@njit(cache=True, error_model="numpy")
+def _v_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_v, lam_v, dt, limiter, v, rho):
+    """(v*, rho*) into ``(v, rho)`` column by column (see :func:`_u_star`): the x-faces
+    (corners) of columns i and i + 1, the y-faces (cell centres) of column i."""
+    nx, ny, normal = bc[0], bc[1], bc[3]
+    x_faces = np.empty((2, 4, ny + 1))
+    centres = np.zeros((4, ny + 2))
+    ends = ((0, BOTTOM, v_is_dirichlet(0, bc)), (ny, TOP, v_is_dirichlet(ny, bc)))
+    _v_corner_faces(U, V, R, shear, 0, dt / dx, limiter, x_faces[0])
+    for i in range(nx):
+        west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
+        _v_corner_faces(U, V, R, shear, i + 1, dt / dx, limiter, east)
+        _v_centre_faces(V, R, mu_c, i, dy, dt, limiter, centres)
+        for j in range(1, ny):
+            v[i, j], rho[i, j] = _cv_star(V[i + 2, j + 2], R[i + 2, j + 2], west, east, centres, j, 1.0 / dx,
+                                          1.0 / dy, force_v[i, j], (p[i, j] - p[i, j - 1]) / dy, lam_v[i, j], dt)
+        for j, side, dirichlet in ends:
+            if dirichlet:
+                v[i, j], rho[i, j] = normal[side, i], R[i + 2, j + 2]
+            else:
+                gradient = ((p[i, j] if j < ny else 0.0) - (p[i, j - 1] if j > 0 else 0.0)) / (0.5 * dy)
+                v[i, j], rho[i, j] = _cv_star(V[i + 2, j + 2], R[i + 2, j + 2], west, east, centres, j, 1.0 / dx,
+                                              2.0 / dy, force_v[i, j], gradient, lam_v[i, j], dt)
+
+
+def predictor(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner, force_u, force_v,
+              dt: float, limiter: str = "van-leer", penalty=None) -> tuple[np.ndarray, ...]:
+    """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring."""
+    bc = boundary_arrays(grid, boundary)
+    U, V = np.empty((grid.nx + 5, grid.ny + 4)), np.empty((grid.nx + 4, grid.ny + 5))
+    pad(grid.pack(u_n, v_n), bc, U, V)  # two ghost layers, U[i + 2, j + 2] = u(i, j)
+    Ru, Rv = padded_density(_f64(rho_u), _f64(rho_v))
+    shear = _corner_shear(U, V, _f64(mu_corner), grid.dx, grid.dy)
+    lam_u, lam_v = _penalty_faces(grid, penalty)
+    u, rho_u_star = np.empty((grid.nx + 1, grid.ny)), np.empty((grid.nx + 1, grid.ny))
+    v, rho_v_star = np.empty((grid.nx, grid.ny + 1)), np.empty((grid.nx, grid.ny + 1))
+    p, code, mu_c = _f64(p_n), LIMITERS[limiter], _f64(mu_c)
+    _u_star(U, V, Ru, p, shear, bc, grid.dx, grid.dy, mu_c, _f64(force_u), lam_u, float(dt), code, u, rho_u_star)
+    _v_star(U, V, Rv, p, shear, bc, grid.dx, grid.dy, mu_c, _f64(force_v), lam_v, float(dt), code, v, rho_v_star)
+    return u, v, rho_u_star, rho_v_star
+
+
+def _penalty_faces(grid: Grid, penalty) -> tuple[np.ndarray, np.ndarray]:
+    """The Brinkman coefficients (lam_u, lam_v) of a packed ``penalty``, zeros without one."""
+    if penalty is None:
+        return np.zeros((grid.nx + 1, grid.ny)), np.zeros((grid.nx, grid.ny + 1))
+    return tuple(np.ascontiguousarray(a) for a in grid.unpack(np.asarray(penalty, dtype=np.float64)))
+
+
+
+def _f64(a):
+    return np.ascontiguousarray(a, dtype=np.float64)
