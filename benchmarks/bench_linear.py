@@ -67,9 +67,9 @@ def front(simulation: Simulation) -> float:
 
 def steps_run(nx: int, ny: int, backend: str, steps: int) -> dict:
     simulation = dam_break(nx, ny, backend)
-    solver = simulation.settings.solver
+    solver = simulation.scheme.settings.solver
     simulation.advance(simulation.next_dt())  # compile and warm up
-    watch = simulation.settings.solver = ResidualWatch(solver)
+    watch = simulation.scheme.settings.solver = ResidualWatch(solver)
     factorizations, krylov = solver.factorizations, solver.krylov_iterations
     spent = simulation.timings["factorisation"] + simulation.timings["iterations"]
     iterations = [simulation.advance(simulation.next_dt()).iterations for _ in range(steps)]

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_state import step_inputs
 
 from blockwave.flow.explicit_limit import explicit_time_step
 from blockwave.flow.projection import projection_step
@@ -21,12 +22,13 @@ def taylor_green_decay(dt_factor: float, steps: int) -> float:
     v = -1e-6 * np.cos(np.pi * xv) * np.sin(np.pi * yv)
     rho_u, rho_v = np.ones_like(u), np.ones_like(v)
     mu_c, mu_corner = np.ones((n, n)), np.ones((n + 1, n + 1))
-    dt = dt_factor * explicit_time_step(grid, boundary, u, v, rho_u, rho_v, mu_c, mu_corner, cfl=0.5)
     p = np.zeros((n, n))
+    state, materials, _ = step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v)
+    dt = dt_factor * explicit_time_step(grid, boundary, state, materials, cfl=0.5)
     energy = lambda a, b: float(np.sum(a**2) + np.sum(b**2))  # noqa: E731
     start = energy(u, v)
     for _ in range(steps):
-        result = projection_step(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v, dt)
+        result = projection_step(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v), dt)
         u, v, p = result.u, result.v, result.p
     return energy(u, v) / start, dt * steps
 

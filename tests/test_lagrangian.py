@@ -1,6 +1,7 @@
 """Augmented-Lagrangian step: incompressibility, still water, order in time, convection."""
 import numpy as np
 import pytest
+from test_state import step_inputs
 
 from blockwave.flow.differential import divergence, hydrostatic_pressure
 from blockwave.flow.lagrangian import ALSettings, al_step, augmentation_parameter
@@ -37,7 +38,7 @@ def test_still_water_stays_still(top):
     force_u, force_v = np.zeros_like(rho_u), rho_v * -9.81
     largest = 0.0
     for _ in range(1000):
-        result = al_step(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v, 1e-2)
+        result = al_step(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v), 1e-2)
         u, v, p = result.u, result.v, result.p
         assert result.converged
         largest = max(largest, np.abs(u).max(), np.abs(v).max())
@@ -51,7 +52,8 @@ def _perturbed_tank():
     xu, yu = grid.u_points()
     u = 0.1 * np.sin(20 * xu) * np.sin(10 * yu)  # not divergence-free: the AL must fix it
     p = hydrostatic_pressure(grid, boundary, rho_v, -9.81)
-    return grid, boundary, u, np.zeros_like(rho_v), p, rho_u, rho_v, mu_c, mu_k, np.zeros_like(rho_u), rho_v * -9.81
+    return grid, boundary, *step_inputs(u, np.zeros_like(rho_v), p, rho_u, rho_v, mu_c, mu_k, np.zeros_like(rho_u),
+                                        rho_v * -9.81)
 
 
 @pytest.mark.parametrize("factor", [1e3, 1e5, 1e7])
@@ -116,7 +118,7 @@ def _taylor_green_run(grid, dt, end):
     mu_c, mu_k = np.full((grid.nx, grid.ny), NU), np.full((grid.nx + 1, grid.ny + 1), NU)
     zeros_u, zeros_v = np.zeros_like(u), np.zeros_like(v)
     for _ in range(round(end / dt)):
-        result = al_step(grid, boundary, u, v, p, ones_u, ones_v, mu_c, mu_k, zeros_u, zeros_v, dt)
+        result = al_step(grid, boundary, *step_inputs(u, v, p, ones_u, ones_v, mu_c, mu_k, zeros_u, zeros_v), dt)
         assert result.converged
         u, v, p = result.u, result.v, result.p
     return np.concatenate([u.ravel(), v.ravel()])
@@ -161,8 +163,8 @@ def _shear_wave_error(limiter):
         boundary = Boundary.walls(grid, (INFLOW, OPEN, OPEN, OPEN))
         boundary.normal[0][:] = 1.0
         boundary.tangential[0][:] = _pulse(-step * dt)
-        result = al_step(grid, boundary, u, v, p, ones_u, ones_v, mu_c, mu_k, np.zeros_like(u), np.zeros_like(v),
-                         dt, settings)
+        result = al_step(grid, boundary, *step_inputs(u, v, p, ones_u, ones_v, mu_c, mu_k, np.zeros_like(u),
+                                                      np.zeros_like(v)), dt, settings)
         u, v, p = result.u, result.v, result.p
     return np.sqrt(np.mean((v - _pulse(xv - steps * dt)) ** 2))
 
@@ -195,8 +197,8 @@ def test_brinkman_penalty_holds_a_fixed_solid_at_rest():
     dt = 0.1
     block_u = (X > 0.3) & (X < 0.6) & (Y > 0.3) & (Y < 0.6)
     penalty = grid.pack(np.where(block_u, 1e8 / dt, 0.0), np.zeros_like(v))
-    free = al_step(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v, dt)
-    held = al_step(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v, dt, penalty=penalty)
+    free = al_step(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v), dt)
+    held = al_step(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_k, force_u, force_v, penalty), dt)
     scale = np.abs(free.u).max()
     assert scale > 1e-3
     assert np.abs(held.u[block_u]).max() <= 1e-6 * scale

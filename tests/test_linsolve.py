@@ -5,7 +5,12 @@ import numpy as np
 import pytest
 
 from blockwave.case import Case, CaseError
-from blockwave.flow.linsolve import BACKENDS, RELATIVE_RESIDUAL, factorize, linear_solver
+from blockwave.flow.linsolve import (
+    BACKENDS,
+    RELATIVE_RESIDUAL,
+    factorize,
+    linear_solver,
+)
 from blockwave.simulation import Simulation
 
 STEPS = 4
@@ -57,7 +62,7 @@ def _run(backend: str) -> tuple[Simulation, list[int]]:
 def systems():
     """Momentum matrices and right-hand sides of the first steps of a 24^2 dam break."""
     simulation = _dam_break("superlu")
-    recorder = simulation.settings.solver = Recorder(simulation.settings.solver)
+    recorder = simulation.scheme.settings.solver = Recorder(simulation.scheme.settings.solver)
     for _ in range(STEPS):
         simulation.advance(simulation.next_dt())
     return recorder.systems

@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
+from test_state import step_inputs
 
 from blockwave.flow.differential import divergence
 from blockwave.flow.lagrangian import ALSettings, al_step
@@ -140,9 +141,9 @@ def _stokes_error(n):
     xk, yk = np.meshgrid(grid.xf, grid.yf, indexing="ij")
     force_u, force_v = _stokes_forcing(xu, yu)[0], _stokes_forcing(xv, yv)[1]
     zero_u, zero_v = np.zeros_like(xu), np.zeros_like(xv)
-    result = al_step(grid, boundary, zero_u, zero_v, np.zeros((n, n)), zero_u, zero_v,
-                     _viscosity(*grid.centres()), _viscosity(xk, yk), force_u, force_v, 1.0,
-                     ALSettings(tolerance=1e-11))
+    result = al_step(grid, boundary, *step_inputs(zero_u, zero_v, np.zeros((n, n)), zero_u, zero_v,
+                                                  _viscosity(*grid.centres()), _viscosity(xk, yk), force_u, force_v),
+                     1.0, ALSettings(tolerance=1e-11))
     assert result.converged
     error = np.concatenate([(result.u - _velocity(xu, yu)[0]).ravel(), (result.v - _velocity(xv, yv)[1]).ravel()])
     return np.sqrt(np.mean(error**2))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_state import step_inputs
 
 from blockwave.flow.convection import convection_correction
 from blockwave.flow.differential import divergence
@@ -55,9 +56,9 @@ def test_explicit_terms_are_the_implicit_operator_applied_to_u_n(limiter):
     rho = grid.pack(s["rho_u"], s["rho_v"])
 
     def measured(step: float) -> np.ndarray:
-        u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, s["u_n"], s["v_n"], p, s["rho_u"],
-                                                           s["rho_v"], s["mu_c"], s["mu_corner"], zero_u, zero_v,
-                                                           step, limiter)
+        u_star, v_star, rho_u_star, rho_v_star = predictor(
+            grid, boundary, *step_inputs(s["u_n"], s["v_n"], p, s["rho_u"], s["rho_v"], s["mu_c"], s["mu_corner"],
+                                         zero_u, zero_v), step, limiter)
         np.testing.assert_array_equal(rho_u_star, s["rho_u"])
         np.testing.assert_array_equal(rho_v_star, s["rho_v"])
         np.testing.assert_array_equal(u_star[0], boundary.normal[LEFT])
@@ -94,8 +95,8 @@ def test_convection_moves_mass_and_momentum_together(limiter):
     mu_c, mu_corner = np.zeros((grid.nx, grid.ny)), np.zeros((grid.nx + 1, grid.ny + 1))
     dt = 0.2 * grid.dx / max(np.abs(u).max(), np.abs(v).max())
     zero_u, zero_v, p = np.zeros_like(u), np.zeros_like(v), np.zeros((grid.nx, grid.ny))
-    u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_corner,
-                                                       zero_u, zero_v, dt, limiter)
+    u_star, v_star, rho_u_star, rho_v_star = predictor(
+        grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, zero_u, zero_v), dt, limiter)
     scale = np.sum(np.abs(rho_u * u)) + np.sum(np.abs(rho_v * v))
     assert np.sum(rho_u_star) == pytest.approx(np.sum(rho_u), rel=1e-12)
     assert np.sum(rho_v_star) == pytest.approx(np.sum(rho_v), rel=1e-12)
@@ -131,6 +132,6 @@ def test_limited_convection_stays_bounded_up_to_courant_one(limiter, courant):
     mu_c, mu_corner = np.zeros((grid.nx, grid.ny)), np.zeros((grid.nx + 1, grid.ny + 1))
     p = np.zeros((grid.nx, grid.ny))
     for _ in range(30):
-        _, v, _, _ = predictor(grid, boundary, u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v,
+        _, v, _, _ = predictor(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v),
                                courant * grid.dx, limiter)
         assert v.min() >= -1e-12 and v.max() <= 1.0 + 1e-12, (v.min(), v.max())

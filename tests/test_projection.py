@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from test_ensemble import TANK
 from test_predictor import mixed_boundary, random_state
+from test_state import step_inputs
 
 from blockwave.case import Case
 from blockwave.flow.differential import divergence, hydrostatic_pressure
@@ -54,8 +55,9 @@ def test_projected_velocity_is_solenoidal(kinds):
         s["v_n"][:, -1] = 0.0
     dt = 1e-3
     settings = ProjectionSettings(tolerance=1e-11)
-    result = projection_step(grid, boundary, s["u_n"], s["v_n"], np.zeros((32, 16)), s["rho_u"], s["rho_v"],
-                             s["mu_c"], s["mu_corner"], np.zeros_like(s["u_n"]), np.zeros_like(s["v_n"]), dt, settings)
+    result = projection_step(grid, boundary, *step_inputs(s["u_n"], s["v_n"], np.zeros((32, 16)), s["rho_u"], s["rho_v"],
+                                                          s["mu_c"], s["mu_corner"], np.zeros_like(s["u_n"]),
+                                                          np.zeros_like(s["v_n"])), dt, settings)
     assert result.converged and result.iterations <= 20
     assert result.max_div * dt <= 1e-11
     assert np.max(np.abs(divergence(grid, result.u, result.v))) == pytest.approx(result.max_div)
@@ -74,8 +76,8 @@ def test_still_water_is_exactly_still():
     rho_u, rho_v = x_face_mean(rho_c), y_face_mean(rho_c)
     p = hydrostatic_pressure(grid, boundary, rho_v, -9.81)
     zero_u, zero_v = np.zeros((17, 16)), np.zeros((16, 17))
-    result = projection_step(grid, boundary, zero_u, zero_v, p, rho_u, rho_v, np.full((16, 16), 1e-3),
-                             np.full((17, 17), 1e-3), zero_u, -9.81 * rho_v, 1e-3)
+    result = projection_step(grid, boundary, *step_inputs(zero_u, zero_v, p, rho_u, rho_v, np.full((16, 16), 1e-3),
+                                                          np.full((17, 17), 1e-3), zero_u, -9.81 * rho_v), 1e-3)
     assert np.max(np.abs(result.u)) <= 1e-15 and np.max(np.abs(result.v)) <= 1e-15
     np.testing.assert_allclose(result.p, p, rtol=1e-12, atol=1e-12)
 
@@ -97,9 +99,9 @@ def test_brinkman_obstacle_stays_at_rest():
     block_v[12:16, 6:11] = True
     dt = 1e-2
     lam_u, lam_v = 1e8 * block_u / dt, 1e8 * block_v / dt
-    result = projection_step(grid, boundary, u, v, np.zeros((32, 16)), np.ones_like(u), np.ones_like(v),
-                             np.full((32, 16), 1e-3), np.full((33, 17), 1e-3), 0 * u, 0 * v, dt,
-                             penalty=grid.pack(lam_u, lam_v))
+    result = projection_step(grid, boundary, *step_inputs(u, v, np.zeros((32, 16)), np.ones_like(u), np.ones_like(v),
+                                                          np.full((32, 16), 1e-3), np.full((33, 17), 1e-3), 0 * u,
+                                                          0 * v, grid.pack(lam_u, lam_v)), dt)
     assert result.converged
     assert np.max(np.abs(result.u[block_u])) <= 1e-6 and np.max(np.abs(result.v[block_v])) <= 1e-6
     assert result.max_div * dt <= 1e-10

@@ -8,9 +8,11 @@ Per step n → n+1 (Δtⁿ chosen below):
    bodies to them (:mod:`blockwave.bodies.contacts`);
 2. materials: ρ, μ on cells, faces and corners from Cⁿ and the solids, with the
    penalty viscosity in the bodies;
-3. flow: the augmented-Lagrangian step of the paper, eq. (4) as corrected in
-   DESIGN.md, with the body force ρ_f g + b on every face (b the collision
-   drive) and the Brinkman term that holds fixed obstacles;
+3. flow: the step of the case's flow scheme (:mod:`blockwave.flow.scheme`: the
+   augmented Lagrangian of the paper, eq. (4) as corrected in DESIGN.md, or the
+   projection), with the body force ρ_f g + b on every face (b the collision
+   drive) and the Brinkman term that holds fixed obstacles; the projection then
+   holds the bodies rigid;
 4. kinematics: the bodies take the rigid motion of the new flow in their cells and
    move; their force, torque and deformation are measured;
 5. vof: the water fraction advected by the new, divergence-free velocity
@@ -36,7 +38,7 @@ rest gives no velocity scale.
 
 A run stops itself when the velocity stops being finite or exceeds a bound far
 above any physical speed of the case, when the step falls below 1e-12 of the end
-time, or when the augmented Lagrangian fails to converge for 20 consecutive
+time, or when the scheme's pressure iteration fails to converge for 20 consecutive
 steps; it then writes ``status: "diverged"`` with the reason and keeps the last
 good state in ``fields``.
 
@@ -64,9 +66,8 @@ from .bodies.contacts import ContactModel
 from .bodies.ensemble import Ensemble, SolidField
 from .case import Case
 from .flow.differential import hydrostatic_pressure
-from .flow.explicit_limit import explicit_time_step
-from .flow.lagrangian import ALSettings, al_step
-from .flow.projection import ProjectionSettings, impose_rigid_motion, projection_step
+from .flow.scheme import flow_scheme
+from .flow.state import FaceForcing, FlowState
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
 from .interrupt import StopOnSignals
 from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
@@ -81,29 +82,6 @@ VOF_CFL_LIMIT = 0.5
 BODY_CELL_FRACTION = 0.25
 GROWTH_LIMIT = 1.2
 STALLED_STEPS_LIMIT = 20
-
-
-@dataclass
-class FlowState:
-    """Everything that evolves: velocities, pressure, water fraction, clock."""
-
-    u: np.ndarray
-    v: np.ndarray
-    p: np.ndarray
-    water: np.ndarray
-    t: float = 0.0
-    step: int = 0
-    dt: float = 0.0
-
-    FIELDS = ("u", "v", "p", "water")
-
-    def state_dict(self) -> dict:
-        return {**{name: getattr(self, name).copy() for name in self.FIELDS}, "t": self.t, "step": self.step, "dt": self.dt}
-
-    def load_state_dict(self, saved: dict) -> None:
-        for name in self.FIELDS:
-            setattr(self, name, np.array(saved[name], dtype=np.float64))
-        self.t, self.step, self.dt = float(saved["t"]), int(saved["step"]), float(saved["dt"])
 
 
 @dataclass
@@ -133,22 +111,11 @@ class Simulation:
         self.water = Phase(case.fluid_water.density, case.fluid_water.viscosity)
         self.gravity = np.asarray(case.physics.gravity, dtype=float)
         self.gravity_magnitude = float(np.linalg.norm(self.gravity))
-        self.projection = case.solver.scheme == "projection"
-        if self.projection:
-            self.settings = ProjectionSettings(tolerance=case.solver.tolerance,
-                                               max_iterations=case.solver.multigrid_iterations,
-                                               limiter=case.solver.limiter)
-        else:
-            self.settings = ALSettings(
-                tolerance=case.solver.tolerance,
-                max_iterations=case.solver.max_iterations,
-                augmentation=case.solver.augmentation,
-                limiter=case.solver.limiter,
-                backend=case.solver.linear,
-            )
+        self.scheme = flow_scheme(case.solver, self.grid, self.boundary)
         self.out_dir = Path(out_dir) if out_dir is not None else Path("out") / case.name
         self.quiet = quiet
-        self.ensemble = Ensemble(case, self.grid, self.water.viscosity, case.time.dt_initial or case.time.dt_max)
+        self.ensemble = Ensemble(case, self.grid, self.water.viscosity, case.time.dt_initial or case.time.dt_max,
+                                 penalised=self.scheme.penalises_bodies)
         self.contacts = ContactModel(case, self.grid, self.ensemble) if self.ensemble.count else None
         self.state = self._initial_state()
         self.wet = bool(np.any(self.state.water > 0.0))  # no water: one fluid, no interface to track
@@ -156,7 +123,7 @@ class Simulation:
         self.moved_water = 0.0
         self.water_inflow = np.zeros(1)  # net water volume in through open sides
         self.speed_limit = self._speed_limit()
-        self.stalled_steps = 0  # consecutive steps the augmented Lagrangian did not converge
+        self.stalled_steps = 0  # consecutive steps the scheme's pressure iteration did not converge
         self.wall_seconds = 0.0  # of the earlier parts of a restarted run
         self.stopped_by: int | None = None  # the signal that interrupted the run
         self._resumed_recorder: dict | None = None  # the recorder's state of a restart
@@ -261,10 +228,7 @@ class Simulation:
         candidates = [case_time.dt_max]
         if self.wet:
             candidates += self._vof_bounds(h)
-        if self.projection:
-            materials = self.current_materials
-            candidates.append(explicit_time_step(grid, self.boundary, state.u, state.v, materials.rho_u, materials.rho_v,
-                                                 materials.mu_c, materials.mu_corner, case_time.cfl))
+        candidates.append(self.scheme.time_step_bound(state, self.current_materials, case_time.cfl))
         bodies = self.ensemble.state
         if self.ensemble.count:
             reach = float(np.max(np.hypot(*bodies.V.T) + np.abs(bodies.omega) * bodies.radius))
@@ -333,15 +297,9 @@ class Simulation:
         force_v = materials.rho_v * self.gravity[1]
         if drive is not None:
             force_u, force_v = force_u + drive[0], force_v + drive[1]
-        state = self.state
-        result = (projection_step if self.projection else al_step)(
-            self.grid, self.boundary, state.u, state.v, state.p,
-            materials.rho_u, materials.rho_v, materials.mu_c, materials.mu_corner,
-            force_u, force_v, dt, self.settings, penalty=self._penalty(brinkman),
-        )
-        if self.projection and self.ensemble.count:
-            result = impose_rigid_motion(self.grid, self.boundary, result, self.solid.footprints, self.ensemble.state.X,
-                                         materials.rho_u, materials.rho_v, dt, self.settings)
+        result = self.scheme.step(self.state, materials, FaceForcing(force_u, force_v, self._penalty(brinkman)), dt)
+        if self.ensemble.count:
+            result = self.scheme.hold_bodies_rigid(result, self.solid.footprints, self.ensemble.state.X, materials, dt)
         self.timings["assembly"] += result.t_assembly
         self.timings["factorisation"] += result.t_factor
         self.timings["iterations"] += result.t_iterations
@@ -420,14 +378,14 @@ class Simulation:
                                    float(self.water_inflow[0]))
 
     def _step(self, recorder: Recorder) -> None:
-        """One step, logged; a run whose augmented Lagrangian stalls is stopped."""
+        """One step, logged; a run whose pressure iteration stalls is stopped."""
         report = self.advance(self.next_dt())
         recorder.record_step(self.state, report, self.current_materials, self.solid)
         self.stalled_steps = 0 if report.converged else self.stalled_steps + 1
         if self.stalled_steps >= STALLED_STEPS_LIMIT:
             raise Divergence(
-                f"{'multigrid' if self.projection else 'augmented Lagrangian'} did not reach"
-                f" max|div u|·dt ≤ {self.settings.tolerance:g}"
+                f"{self.scheme.iteration_label} did not reach"
+                f" max|div u|·dt ≤ {self.scheme.tolerance:g}"
                 f" for {self.stalled_steps} steps (last {report.max_div * report.dt:.3e}) at t = {self.state.t:.6g} s"
             )
 

@@ -110,7 +110,7 @@ def _cores(footprints: list[Footprint], rigid: np.ndarray) -> list[Footprint]:
 class Ensemble:
     """Moving bodies (rigid state + penalty) and fixed obstacles of a case."""
 
-    def __init__(self, case, grid: Grid, fluid_viscosity: float, first_dt: float):
+    def __init__(self, case, grid: Grid, fluid_viscosity: float, first_dt: float, penalised: bool = True):
         self.grid = grid
         shaped = [_shape_of(body) for body in case.body]
         self.shapes = [shape for shape, _ in shaped]
@@ -129,7 +129,7 @@ class Ensemble:
             restitution=np.array([default_e if b.restitution is None else b.restitution for b in case.body], dtype=float),
         )
         # the projection scheme makes the bodies rigid after each solve (flow.projection): no penalty
-        self.penalised = case.solver.scheme != "projection"
+        self.penalised = penalised
         mu_start = self._start_viscosity(fluid_viscosity, first_dt) if self.penalised else fluid_viscosity
         self.penalty = PenaltyViscosity(fluid_viscosity, n_bodies=self.count, tolerance=DEFORMATION_TOLERANCE,
                                         mu_start=mu_start)

@@ -26,6 +26,8 @@ import numpy as np
 from numba import njit
 
 from ..grid import OPEN, Boundary, Grid
+from ..materials import Materials
+from .state import FlowState
 
 VISCOUS_SAFETY = 0.5  # of the forward-Euler limit rho_f / d_f
 
@@ -70,13 +72,14 @@ def _convective_rate(u, v, dx, dy, open_sides):
     return worst
 
 
-def explicit_time_step(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, mu_c, mu_corner, cfl: float) -> float:
-    """The largest dt the explicit predictor allows (module docstring): every momentum CV's
-    outflow Courant number ``dt sum_out |F_f| / V <= cfl``, the viscous term within
-    :data:`VISCOUS_SAFETY` of its forward-Euler limit, and both together within the
-    positivity of forward Euler, ``dt (convective + viscous rate) <= 1``."""
-    convective = _convective_rate(_f64(u), _f64(v), grid.dx, grid.dy, np.asarray(boundary.kinds) == OPEN)
-    viscous = _viscous_rate(_f64(rho_u), _f64(rho_v), _f64(mu_c), _f64(mu_corner), grid.dx, grid.dy)
+def explicit_time_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, cfl: float) -> float:
+    """The largest dt the explicit predictor allows from the velocity of ``state`` (module
+    docstring): every momentum CV's outflow Courant number ``dt sum_out |F_f| / V <= cfl``, the
+    viscous term within :data:`VISCOUS_SAFETY` of its forward-Euler limit, and both together
+    within the positivity of forward Euler, ``dt (convective + viscous rate) <= 1``."""
+    convective = _convective_rate(_f64(state.u), _f64(state.v), grid.dx, grid.dy, np.asarray(boundary.kinds) == OPEN)
+    viscous = _viscous_rate(_f64(materials.rho_u), _f64(materials.rho_v), _f64(materials.mu_c),
+                            _f64(materials.mu_corner), grid.dx, grid.dy)
     bounds = [np.inf]
     if convective > 0.0:
         bounds.append(cfl / convective)

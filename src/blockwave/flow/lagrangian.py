@@ -55,6 +55,7 @@ of the step.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -62,19 +63,22 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from ..constants import DIVERGENCE_TOLERANCE
 from ..grid import Boundary, Grid
+from ..materials import Materials
 from .boundary import boundary_arrays
 from .convection import LIMITERS, ConvectionCorrection
 from .differential import divergence, packed_gradient
 from .linsolve import DEFAULT_BACKEND, LinearSolver, linear_solver
 from .momentum_matrix import MomentumOperator
+from .state import FaceForcing, FlowState, StepResult
 
 
 @dataclass
 class ALSettings:
     """Controls of the augmented-Lagrangian step."""
 
-    tolerance: float = 1e-10  # on max|div u| * dt
+    tolerance: float = DIVERGENCE_TOLERANCE  # on max|div u| * dt
     max_iterations: int = 50
     augmentation: float = 1e4  # K in r = K (rho dx dy / dt + mu)
     backend: str = DEFAULT_BACKEND  # see flow/linsolve.py
@@ -87,21 +91,6 @@ class ALSettings:
             raise ValueError(f"unknown limiter {self.limiter!r}; available: {sorted(LIMITERS)}")
         if not (self.tolerance > 0 and self.max_iterations >= 1 and self.augmentation > 0):
             raise ValueError("tolerance and augmentation must be > 0, max_iterations >= 1")
-
-
-@dataclass
-class ALResult:
-    """Velocity and pressure at t^{n+1} and how the step went (times in seconds)."""
-
-    u: np.ndarray
-    v: np.ndarray
-    p: np.ndarray
-    iterations: int
-    max_div: float  # max|div u| (1/s) of the returned velocity
-    converged: bool
-    t_assembly: float
-    t_factor: float
-    t_iterations: float
 
 
 @lru_cache(maxsize=1)
@@ -141,16 +130,19 @@ def _uzawa_update(div, r, p):
     return largest
 
 
-def al_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner,
-            force_u, force_v, dt: float, settings: ALSettings | None = None, penalty=None) -> ALResult:
-    """Advance (u, v, p) by one implicit step of length dt (see module docstring).
+def al_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
+            dt: float, settings: ALSettings | None = None) -> StepResult:
+    """Advance (u, v, p) of ``state`` by one implicit step of length dt (see module docstring).
 
-    Shapes: u_n, rho_u, force_u (nx+1, ny); v_n, rho_v, force_v (nx, ny+1);
-    p_n, mu_c (nx, ny); mu_corner (nx+1, ny+1). Boundary values are those at t^{n+1}.
-    ``penalty`` (packed faces, optional): Brinkman coefficient λ ≥ 0 of fixed solids,
-    adding λ u to the momentum balance (implicitly) so that u → 0 inside them.
+    ``materials``: rho_u, rho_v, mu_c and mu_corner of t^n; ``forcing``: the body force on
+    the faces and the Brinkman coefficients λ ≥ 0 of fixed solids, adding λ u to the
+    momentum balance (implicitly) so that u → 0 inside them. Boundary values are those at
+    t^{n+1}.
     """
     settings = settings or _default_settings()
+    u_n, v_n, p_n = state.u, state.v, state.p
+    rho_u, rho_v, mu_c, mu_corner = materials.rho_u, materials.rho_v, materials.mu_c, materials.mu_corner
+    force_u, force_v, penalty = forcing.force_u, forcing.force_v, forcing.penalty
     start = time.perf_counter()
     operator = _momentum_operator(grid, tuple(int(k) for k in boundary.kinds))
     r = augmentation_parameter(grid, rho_u, rho_v, mu_c, dt, settings.augmentation, penalty)
@@ -181,5 +173,41 @@ def al_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, m
             converged = True
             break
     u, v = grid.unpack(x)
-    return ALResult(u.copy(), v.copy(), p, iteration, max_div, converged,
-                    t_assembly, t_factor, time.perf_counter() - start)
+    return StepResult(u.copy(), v.copy(), p, iteration, max_div, converged,
+                      t_assembly, t_factor, time.perf_counter() - start)
+
+
+class AugmentedLagrangianScheme:
+    """The implicit scheme of the paper as a :class:`~blockwave.flow.scheme.FlowScheme`.
+
+    Implicit Euler has no stability limit on dt; the bodies are penalised fluid inside the
+    step, their viscosity raised by :mod:`blockwave.bodies.penalty`.
+    """
+
+    name = "augmented-lagrangian"
+    penalises_bodies = True
+    iteration_label = "augmented Lagrangian"
+
+    def __init__(self, grid: Grid, boundary: Boundary, settings: ALSettings):
+        self.grid, self.boundary, self.settings = grid, boundary, settings
+
+    @classmethod
+    def from_solver(cls, solver, grid: Grid, boundary: Boundary) -> AugmentedLagrangianScheme:
+        """The scheme of a case's ``[solver]`` section (``case.solver``)."""
+        return cls(grid, boundary, ALSettings(tolerance=solver.tolerance, max_iterations=solver.max_iterations,
+                                              augmentation=solver.augmentation, limiter=solver.limiter,
+                                              backend=solver.linear))
+
+    @property
+    def tolerance(self) -> float:
+        return self.settings.tolerance
+
+    def time_step_bound(self, state: FlowState, materials: Materials, cfl: float) -> float:
+        return math.inf
+
+    def step(self, state: FlowState, materials: Materials, forcing: FaceForcing, dt: float) -> StepResult:
+        return al_step(self.grid, self.boundary, state, materials, forcing, dt, self.settings)
+
+    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials,
+                          dt: float) -> StepResult:
+        return result

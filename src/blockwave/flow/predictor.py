@@ -46,6 +46,7 @@ import numpy as np
 from numba import njit
 
 from ..grid import BOTTOM, LEFT, RIGHT, TOP, Boundary, Grid
+from ..materials import Materials
 from .boundary import (
     boundary_arrays,
     pad,
@@ -54,6 +55,7 @@ from .boundary import (
     v_is_dirichlet,
 )
 from .convection import LIMITERS, face_correction, upwind
+from .state import FaceForcing, FlowState
 
 
 @njit(cache=True, inline="always")
@@ -220,9 +222,13 @@ def _v_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_v, lam_v, dt, limiter, v,
                                               2.0 / dy, force_v[i, j], gradient, lam_v[i, j], dt)
 
 
-def predictor(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner, force_u, force_v,
-              dt: float, limiter: str = "van-leer", penalty=None) -> tuple[np.ndarray, ...]:
-    """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring."""
+def predictor(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
+              dt: float, limiter: str = "van-leer") -> tuple[np.ndarray, ...]:
+    """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring,
+    from (u, v, p) of ``state``, the materials and the forcing of the step."""
+    u_n, v_n, p_n = state.u, state.v, state.p
+    rho_u, rho_v, mu_c, mu_corner = materials.rho_u, materials.rho_v, materials.mu_c, materials.mu_corner
+    force_u, force_v, penalty = forcing.force_u, forcing.force_v, forcing.penalty
     bc = boundary_arrays(grid, boundary)
     U, V = np.empty((grid.nx + 5, grid.ny + 4)), np.empty((grid.nx + 4, grid.ny + 5))
     pad(grid.pack(u_n, v_n), bc, U, V)  # two ghost layers, U[i + 2, j + 2] = u(i, j)

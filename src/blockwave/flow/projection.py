@@ -43,12 +43,15 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from ..constants import DIVERGENCE_TOLERANCE
 from ..grid import OPEN, Boundary, Grid
+from ..materials import Materials
 from .convection import LIMITERS
 from .differential import divergence, pressure_gradient
-from .lagrangian import ALResult
+from .explicit_limit import explicit_time_step
 from .multigrid import PoissonMultigrid
 from .predictor import predictor
+from .state import FaceForcing, FlowState, StepResult
 
 RIGID_CONDUCTANCE = 1e-6  # of 1/rho on the bodies' rigid faces in the second projection
 
@@ -57,7 +60,7 @@ RIGID_CONDUCTANCE = 1e-6  # of 1/rho on the bodies' rigid faces in the second pr
 class ProjectionSettings:
     """Controls of the projection step."""
 
-    tolerance: float = 1e-10  # on max|div u| * dt
+    tolerance: float = DIVERGENCE_TOLERANCE  # on max|div u| * dt
     max_iterations: int = 100  # multigrid-preconditioned CG iterations
     limiter: str = "van-leer"  # or "mc", "upwind"
 
@@ -76,10 +79,9 @@ def _multigrid(grid: Grid, kinds: tuple[int, ...]) -> PoissonMultigrid:
 # ----------------------------------------------------------------------------- the step
 
 
-def projection_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner,
-                    force_u, force_v, dt: float, settings: ProjectionSettings | None = None,
-                    penalty=None) -> ALResult:
-    """Advance (u, v, p) by one projection step of length dt (module docstring).
+def projection_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
+                    dt: float, settings: ProjectionSettings | None = None) -> StepResult:
+    """Advance (u, v, p) of ``state`` by one projection step of length dt (module docstring).
 
     Arguments as :func:`blockwave.flow.lagrangian.al_step`; ``iterations`` counts the
     multigrid-preconditioned CG iterations and ``converged`` says that the multigrid
@@ -87,9 +89,8 @@ def projection_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v,
     """
     settings = settings or ProjectionSettings()
     started = time.perf_counter()
-    u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, u_n, v_n, p_n, rho_u, rho_v, mu_c, mu_corner,
-                                                       force_u, force_v, dt, settings.limiter, penalty)
-    beta_u, beta_v = _inverse_density(grid, rho_u_star, rho_v_star, penalty, dt)
+    u_star, v_star, rho_u_star, rho_v_star = predictor(grid, boundary, state, materials, forcing, dt, settings.limiter)
+    beta_u, beta_v = _inverse_density(grid, rho_u_star, rho_v_star, forcing.penalty, dt)
     rhs = -divergence(grid, u_star, v_star) / dt
     t_assembly = time.perf_counter() - started
 
@@ -101,8 +102,8 @@ def projection_step(grid: Grid, boundary: Boundary, u_n, v_n, p_n, rho_u, rho_v,
     v = v_star - dt * beta_v * gp_v
     max_div = float(np.max(np.abs(divergence(grid, u, v))))
     t_solve = time.perf_counter() - started - solution.t_setup
-    return ALResult(u, v, np.asarray(p_n, dtype=np.float64) + solution.phi, solution.iterations, max_div,
-                    solution.converged, t_assembly, solution.t_setup, t_solve)
+    return StepResult(u, v, np.asarray(state.p, dtype=np.float64) + solution.phi, solution.iterations, max_div,
+                      solution.converged, t_assembly, solution.t_setup, t_solve)
 
 
 def _inverse_density(grid: Grid, rho_u, rho_v, penalty, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -111,6 +112,45 @@ def _inverse_density(grid: Grid, rho_u, rho_v, penalty, dt: float) -> tuple[np.n
         return 1.0 / _f64(rho_u), 1.0 / _f64(rho_v)
     lam_u, lam_v = grid.unpack(np.asarray(penalty, dtype=np.float64))
     return 1.0 / (_f64(rho_u) + lam_u * dt), 1.0 / (_f64(rho_v) + lam_v * dt)
+
+
+class ProjectionScheme:
+    """The projection scheme as a :class:`~blockwave.flow.scheme.FlowScheme`.
+
+    Its explicit predictor bounds dt (:func:`~blockwave.flow.explicit_limit.explicit_time_step`);
+    the bodies are not penalised inside the step: :meth:`hold_bodies_rigid` imposes their rigid
+    motion after it (:func:`impose_rigid_motion`).
+    """
+
+    name = "projection"
+    penalises_bodies = False
+    iteration_label = "multigrid"
+
+    def __init__(self, grid: Grid, boundary: Boundary, settings: ProjectionSettings):
+        self.grid, self.boundary, self.settings = grid, boundary, settings
+
+    @classmethod
+    def from_solver(cls, solver, grid: Grid, boundary: Boundary) -> ProjectionScheme:
+        """The scheme of a case's ``[solver]`` section (``case.solver``)."""
+        return cls(grid, boundary, ProjectionSettings(tolerance=solver.tolerance,
+                                                      max_iterations=solver.multigrid_iterations,
+                                                      limiter=solver.limiter))
+
+    @property
+    def tolerance(self) -> float:
+        return self.settings.tolerance
+
+    def time_step_bound(self, state: FlowState, materials: Materials, cfl: float) -> float:
+        return explicit_time_step(self.grid, self.boundary, state, materials, cfl)
+
+    def step(self, state: FlowState, materials: Materials, forcing: FaceForcing, dt: float) -> StepResult:
+        return projection_step(self.grid, self.boundary, state, materials, forcing, dt, self.settings)
+
+    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials,
+                          dt: float) -> StepResult:
+        """``result`` with the bodies of ``footprints`` (centres ``centres``, (n, 2)) made rigid."""
+        return impose_rigid_motion(self.grid, self.boundary, result, footprints, centres, materials.rho_u,
+                                   materials.rho_v, dt, self.settings)
 
 
 # ----------------------------------------------------------------------------- rigid bodies
@@ -196,8 +236,8 @@ def _set_rigid(u, v, on_u, on_v, i0, j0, dx, dy, cx, cy, motion):
                 v[i0 + a, j0 + b] = uy + omega * ((i0 + a + 0.5) * dx - cx)
 
 
-def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprints, centres, rho_u, rho_v,
-                        dt: float, settings: ProjectionSettings) -> ALResult:
+def impose_rigid_motion(grid: Grid, boundary: Boundary, step: StepResult, footprints, centres, rho_u, rho_v,
+                        dt: float, settings: ProjectionSettings) -> StepResult:
     """The step's velocity with the bodies made rigid (module docstring): the faces each
     body holds at least half of take the rigid motion conserving their momentum, then a
     second projection, with the bodies' faces :data:`RIGID_CONDUCTANCE` times harder to
@@ -228,7 +268,7 @@ def impose_rigid_motion(grid: Grid, boundary: Boundary, step: ALResult, footprin
     u -= dt * beta_u * gp_u
     v -= dt * beta_v * gp_v
     max_div = float(np.max(np.abs(divergence(grid, u, v))))
-    return ALResult(u, v, step.p, step.iterations + solution.iterations, max_div,
+    return StepResult(u, v, step.p, step.iterations + solution.iterations, max_div,
                     step.converged and solution.converged, step.t_assembly, step.t_factor + solution.t_setup,
                     step.t_iterations + time.perf_counter() - started - solution.t_setup)
 
