@@ -30,12 +30,13 @@ from numba import njit
 
 from ..grid import Boundary, Grid
 from .boundary import (
+    X_AXIS,
+    Y_AXIS,
     boundary_arrays,
+    is_dirichlet,
     pad,
     padded,
     padded_density,
-    u_is_dirichlet,
-    v_is_dirichlet,
 )
 
 LIMITERS = {"upwind": 0, "van-leer": 1, "mc": 2}  # the case's names of the limiters, and their codes
@@ -120,6 +121,7 @@ def _u_corrections(U, u_x, u_y, bc, limiter, out):
     adds the face terms of the faces it lies behind (east, north) and subtracts those of the
     faces it lies in front of (west, south), twice those of a half CV's x-face; the two columns
     of x-faces alternate in one buffer."""
+    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny = bc[0], bc[1]
     x_faces = np.zeros((2, ny))
     corners = np.empty(ny + 1)
@@ -128,7 +130,7 @@ def _u_corrections(U, u_x, u_y, bc, limiter, out):
         if i < nx:
             _line_corrections(U, u_x, i, -1, True, limiter, east)
         row = out[i * ny:(i + 1) * ny]
-        if u_is_dirichlet(i, bc):
+        if is_dirichlet(X_AXIS, i, bc):
             row[:] = 0.0
             continue
         _line_corrections(U, u_y, i, -2, False, limiter, corners)
@@ -152,7 +154,7 @@ def _v_corrections(V, v_x, v_y, bc, limiter, out):
     n_u = (nx + 1) * ny
     x_faces = np.empty((2, ny + 1))
     centres = np.empty(ny)
-    bottom, top = not v_is_dirichlet(0, bc), not v_is_dirichlet(ny, bc)
+    bottom, top = not is_dirichlet(Y_AXIS, 0, bc), not is_dirichlet(Y_AXIS, ny, bc)
     _line_corrections(V, v_x, 0, -2, True, limiter, x_faces[0])
     for i in range(nx):
         west, east = x_faces[i % 2], x_faces[(i + 1) % 2]

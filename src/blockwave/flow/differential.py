@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from ..grid import OPEN, TOP, Boundary, Grid
-from .boundary import boundary_arrays, u_is_dirichlet, v_is_dirichlet
+from .boundary import X_AXIS, Y_AXIS, boundary_arrays, is_dirichlet
 
 
 @njit(cache=True, error_model="numpy")
@@ -37,11 +37,12 @@ def divergence(grid: Grid, u: np.ndarray, v: np.ndarray, out: np.ndarray | None 
 
 @njit(cache=True, error_model="numpy")
 def _gradient_kernel(p, bc, dx, dy, g):
+    # u and v stay two loops: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny = bc[0], bc[1]
     n_u = (nx + 1) * ny
     gu, gv = g[:n_u].reshape((nx + 1, ny)), g[n_u:].reshape((nx, ny + 1))
     for i in range(nx + 1):
-        if u_is_dirichlet(i, bc):
+        if is_dirichlet(X_AXIS, i, bc):
             gu[i, :] = 0.0
             continue
         length = dx if 0 < i < nx else 0.5 * dx
@@ -49,7 +50,7 @@ def _gradient_kernel(p, bc, dx, dy, g):
             east = p[i, j] if i < nx else 0.0
             west = p[i - 1, j] if i > 0 else 0.0
             gu[i, j] = (east - west) / length
-    bottom, top = v_is_dirichlet(0, bc), v_is_dirichlet(ny, bc)
+    bottom, top = is_dirichlet(Y_AXIS, 0, bc), is_dirichlet(Y_AXIS, ny, bc)
     for i in range(nx):
         for j in range(ny + 1):
             if (j == 0 and bottom) or (j == ny and top):

@@ -35,18 +35,22 @@ VISCOUS_SAFETY = 0.5  # of the forward-Euler limit rho_f / d_f
 @njit(cache=True)
 def _viscous_rate(rho_u, rho_v, mu_c, mu_k, dx, dy):
     """max over faces of d_f / rho_f, d_f the diagonal of the viscous operator (1/s)."""
+    return _faces_viscous_rate(rho_v, mu_c, mu_k, 0, 1, dy, dx, _faces_viscous_rate(rho_u, mu_c, mu_k, 1, 0, dx, dy, 0.0))
+
+
+@njit(cache=True, inline="always")
+def _faces_viscous_rate(rho, mu_c, mu_k, di, dj, h, h_across, worst):
+    """``worst`` raised to the largest d_f / rho_f over the faces of the velocity normal to
+    (di, dj) (u: (1, 0), v: (0, 1)), ``h`` the grid step along it, ``h_across`` across it."""
     nx, ny = mu_c.shape
-    worst = 0.0
-    for i in range(nx + 1):
-        for j in range(ny):
-            normal = (mu_c[i, j] if i < nx else 0.0) + (mu_c[i - 1, j] if i > 0 else 0.0)
-            d = 2.0 * normal / (dx * dx) * (1.0 if 0 < i < nx else 2.0) + (mu_k[i, j] + mu_k[i, j + 1]) / (dy * dy)
-            worst = max(worst, d / rho_u[i, j])
-    for i in range(nx):
-        for j in range(ny + 1):
-            normal = (mu_c[i, j] if j < ny else 0.0) + (mu_c[i, j - 1] if j > 0 else 0.0)
-            d = 2.0 * normal / (dy * dy) * (1.0 if 0 < j < ny else 2.0) + (mu_k[i, j] + mu_k[i + 1, j]) / (dx * dx)
-            worst = max(worst, d / rho_v[i, j])
+    size = nx if di else ny
+    for i in range(nx + di):
+        for j in range(ny + dj):
+            along = i if di else j
+            normal = (mu_c[i, j] if along < size else 0.0) + (mu_c[i - di, j - dj] if along > 0 else 0.0)
+            d = (2.0 * normal / (h * h) * (1.0 if 0 < along < size else 2.0)
+                 + (mu_k[i, j] + mu_k[i + dj, j + di]) / (h_across * h_across))
+            worst = max(worst, d / rho[i, j])
     return worst
 
 

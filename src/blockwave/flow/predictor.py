@@ -48,11 +48,12 @@ from numba import njit
 from ..grid import BOTTOM, LEFT, RIGHT, TOP, Boundary, Grid
 from ..materials import Materials
 from .boundary import (
+    X_AXIS,
+    Y_AXIS,
     boundary_arrays,
+    is_dirichlet,
     pad,
     padded_density,
-    u_is_dirichlet,
-    v_is_dirichlet,
 )
 from .convection import LIMITERS, face_correction, upwind
 from .state import FaceForcing, FlowState
@@ -100,54 +101,33 @@ def _corner_shear(U, V, mu_k, dx, dy):
 
 
 @njit(cache=True, inline="always")
-def _u_centre_faces(U, R, mu_c, i, dx, dt, limiter, terms):
-    """:func:`_face_terms` of the x-faces of the u-CVs at the cell centres (i, j), between
-    u(i, j) and u(i + 1, j), into ``terms[:, j]`` (padded U and R)."""
+def _centre_faces(X, R, mu_c, i, di, dj, h, dt, limiter, terms, offset):
+    """:func:`_face_terms` of the faces at the cell centres (i, j) of column i between x(i, j) and
+    x(i + di, j + dj), the velocity normal to (di, dj) (u: (1, 0), the x-faces of the u-CVs; v:
+    (0, 1), the y-faces of the v-CVs) and ``h`` the grid step along it, into
+    ``terms[:, j + offset]`` (padded X and R; v: offset 1, the columns 0 and ny + 1, the
+    boundary faces of the half CVs, carry nothing: zero normal gradient)."""
     a = i + 2
-    for j in range(terms.shape[1]):
+    for j in range(terms.shape[1] - 2 * offset):
         b = j + 2
-        stress = 2.0 * mu_c[i, j] * (U[a + 1, b] - U[a, b]) / dx
-        terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
-            0.5 * (U[a, b] + U[a + 1, b]), U[a - 1, b], U[a, b], U[a + 1, b], U[a + 2, b], R[a, b], R[a + 1, b],
-            stress, limiter, dt / dx)
+        stress = 2.0 * mu_c[i, j] * (X[a + di, b + dj] - X[a, b]) / h
+        terms[0, j + offset], terms[1, j + offset], terms[2, j + offset], terms[3, j + offset] = _face_terms(
+            0.5 * (X[a, b] + X[a + di, b + dj]), X[a - di, b - dj], X[a, b], X[a + di, b + dj],
+            X[a + 2 * di, b + 2 * dj], R[a, b], R[a + di, b + dj], stress, limiter, dt / h)
 
 
 @njit(cache=True, inline="always")
-def _u_corner_faces(U, V, R, shear, i, dt_per_dy, limiter, terms):
-    """:func:`_face_terms` of the y-faces of the u-CVs at the corners (i, j), between u(i, j - 1)
-    and u(i, j), into ``terms[:, j]``."""
-    a = i + 2
-    for j in range(terms.shape[1]):
-        b = j + 2
-        terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
-            0.5 * (V[a - 1, b] + V[a, b]), U[a, b - 2], U[a, b - 1], U[a, b], U[a, b + 1], R[a, b - 1], R[a, b],
-            shear[i, j], limiter, dt_per_dy)
-
-
-@njit(cache=True, inline="always")
-def _v_corner_faces(U, V, R, shear, i, dt_per_dx, limiter, terms):
-    """:func:`_face_terms` of the x-faces of the v-CVs at the corners (i, j), between v(i - 1, j)
-    and v(i, j), into ``terms[:, j]``."""
+def _corner_faces(X, T, R, shear, i, di, dj, dt_per_h, limiter, terms):
+    """:func:`_face_terms` of the faces at the corners (i, j) of column i between x(i - di, j - dj)
+    and x(i, j), transported by the mean of the other velocity T on either side (u: (di, dj) =
+    (0, 1), the y-faces of the u-CVs; v: (1, 0), their x-faces), into ``terms[:, j]``;
+    ``dt_per_h`` is dt over the grid step along (di, dj)."""
     a = i + 2
     for j in range(terms.shape[1]):
         b = j + 2
         terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
-            0.5 * (U[a, b - 1] + U[a, b]), V[a - 2, b], V[a - 1, b], V[a, b], V[a + 1, b], R[a - 1, b], R[a, b],
-            shear[i, j], limiter, dt_per_dx)
-
-
-@njit(cache=True, inline="always")
-def _v_centre_faces(V, R, mu_c, i, dy, dt, limiter, terms):
-    """:func:`_face_terms` of the y-faces of the v-CVs at the cell centres (i, j), between
-    v(i, j) and v(i, j + 1), into ``terms[:, j + 1]`` (columns 0 and ny + 1, the boundary
-    faces of the half CVs, carry nothing: zero normal gradient)."""
-    a = i + 2
-    for j in range(terms.shape[1] - 2):
-        b = j + 2
-        stress = 2.0 * mu_c[i, j] * (V[a, b + 1] - V[a, b]) / dy
-        terms[0, j + 1], terms[1, j + 1], terms[2, j + 1], terms[3, j + 1] = _face_terms(
-            0.5 * (V[a, b] + V[a, b + 1]), V[a, b - 1], V[a, b], V[a, b + 1], V[a, b + 2], R[a, b], R[a, b + 1],
-            stress, limiter, dt / dy)
+            0.5 * (T[a - dj, b - di] + T[a, b]), X[a - 2 * di, b - 2 * dj], X[a - di, b - dj], X[a, b],
+            X[a + di, b + dj], R[a - di, b - dj], R[a, b], shear[i, j], limiter, dt_per_h)
 
 
 @njit(cache=True, inline="always")
@@ -172,20 +152,21 @@ def _u_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_u, lam_u, dt, limiter, u,
     (corners) of column i. On Dirichlet faces the prescribed normal velocity and rho_f^n;
     the boundary face of a half CV (OPEN) carries nothing (zero normal gradient), and
     p = 0 on it. The two columns of x-faces alternate in one buffer."""
+    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny, normal = bc[0], bc[1], bc[3]
     x_faces = np.zeros((2, 4, ny))
     corners = np.empty((4, ny + 1))
     for i in range(nx + 1):
         west, east = x_faces[(i + 1) % 2], x_faces[i % 2]
         if i < nx:
-            _u_centre_faces(U, R, mu_c, i, dx, dt, limiter, east)
+            _centre_faces(U, R, mu_c, i, 1, 0, dx, dt, limiter, east, 0)
         else:
             east[:] = 0.0
-        if u_is_dirichlet(i, bc):
+        if is_dirichlet(X_AXIS, i, bc):
             u[i, :] = normal[LEFT if i == 0 else RIGHT, :ny]
             rho[i, :] = R[i + 2, 2:ny + 2]
             continue
-        _u_corner_faces(U, V, R, shear, i, dt / dy, limiter, corners)
+        _corner_faces(U, V, R, shear, i, 0, 1, dt / dy, limiter, corners)
         if 0 < i < nx:
             for j in range(ny):
                 u[i, j], rho[i, j] = _cv_star(U[i + 2, j + 2], R[i + 2, j + 2], west, east, corners, j, 1.0 / dx,
@@ -204,12 +185,12 @@ def _v_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_v, lam_v, dt, limiter, v,
     nx, ny, normal = bc[0], bc[1], bc[3]
     x_faces = np.empty((2, 4, ny + 1))
     centres = np.zeros((4, ny + 2))
-    ends = ((0, BOTTOM, v_is_dirichlet(0, bc)), (ny, TOP, v_is_dirichlet(ny, bc)))
-    _v_corner_faces(U, V, R, shear, 0, dt / dx, limiter, x_faces[0])
+    ends = ((0, BOTTOM, is_dirichlet(Y_AXIS, 0, bc)), (ny, TOP, is_dirichlet(Y_AXIS, ny, bc)))
+    _corner_faces(V, U, R, shear, 0, 1, 0, dt / dx, limiter, x_faces[0])
     for i in range(nx):
         west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
-        _v_corner_faces(U, V, R, shear, i + 1, dt / dx, limiter, east)
-        _v_centre_faces(V, R, mu_c, i, dy, dt, limiter, centres)
+        _corner_faces(V, U, R, shear, i + 1, 1, 0, dt / dx, limiter, east)
+        _centre_faces(V, R, mu_c, i, 0, 1, dy, dt, limiter, centres, 1)
         for j in range(1, ny):
             v[i, j], rho[i, j] = _cv_star(V[i + 2, j + 2], R[i + 2, j + 2], west, east, centres, j, 1.0 / dx,
                                           1.0 / dy, force_v[i, j], (p[i, j] - p[i, j - 1]) / dy, lam_v[i, j], dt)
