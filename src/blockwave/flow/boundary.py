@@ -55,7 +55,7 @@ def _mirror(kind, wall):
     return 1.0, 0.0
 
 
-# resolve_u and resolve_v stay two kernels: merged over an axis, the matrix assembly ran 1-2 % slower
+# resolve_u and resolve_v stay two kernels: merged over an axis, the matrix assembly runs 1-2 % slower
 @njit(cache=True)
 def resolve_u(i, j, bc):
     """u at (i, j), possibly a ghost, as ``a * x[col] + b`` (col = -1: the constant b).

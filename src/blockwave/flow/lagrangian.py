@@ -8,13 +8,13 @@ convection linearised about u^n): within a step, for k = 0, 1, ...::
 
 with ``A = rho_f/dt + rho_f (u^n.grad) - div[mu (grad + grad^T)] - grad(r div)`` from
 :mod:`blockwave.flow.momentum_matrix`, ``f`` the body force per volume on the faces and
-``DC`` the deferred correction of the convective flux (second order, TVD),
-evaluated with the latest iterate u^k (u^0 = u^n). A is
-built and factorised once per step; each iteration is one solve. The iteration is
-the Uzawa algorithm for the saddle point of the augmented Lagrangian (Fortin &
-Glowinski 1983, *Augmented Lagrangian Methods*, North-Holland); it stops when
-``max|div u| dt <= tolerance`` (the volume change of a cell per step, relative to
-the cell) or after ``max_iterations``.
+``DC`` the deferred correction of the convective flux (second order, TVD,
+:mod:`blockwave.flow.convection`), evaluated with the latest iterate u^k (u^0 = u^n). A is
+built and factorised once per step (:mod:`blockwave.flow.linsolve`); each iteration is one
+solve. The iteration is the Uzawa algorithm for the saddle point of the augmented Lagrangian
+(Fortin & Glowinski 1983, *Augmented Lagrangian Methods*, North-Holland); it stops when
+``max|div u| dt <= tolerance`` (the volume change of a cell per step, relative to the cell)
+or after ``max_iterations``.
 
 Adaptive augmentation (Vincent, Caltagirone, Lubin & Randrianarivelo 2004, Comput.
 Fluids 33, 1273): one Uzawa iteration divides a divergence mode by ``1 + r s``,
@@ -26,32 +26,20 @@ Choosing per cell::
 
 (lambda_c the Brinkman coefficient of fixed solids, a diagonal term like rho/dt)
 makes the grad-div block K times the rest of A at the grid scale in water, air,
-penalised and Brinkman solid alike, whatever the density or viscosity jump. A divergence mode of
-wavenumber k then contracts by about ``1/(1 + K (h k)^2)`` per iteration when
-density dominates (by ``1/(1 + K)`` when viscosity does), so the slowest, domain-
-scale modes set the count and it grows like (N^2/K) on refinement. Measured (24^2
-tank, 1000:1, non-solenoidal start, tolerance 1e-10): K = 1e2: 11 iterations,
-1e3: 5, 1e4: 3, 1e5 to 1e7: 2; in a dam-break run 128^2 / 256x128 with K = 1e4:
-11 on the first step, then 3-5. Larger K costs round-off (the velocity changed by
-~1e-9 relative up to K = 1e8) and, because the deferred correction is iterated
-along with Uzawa, fewer correction sweeps per step; K = 1e4 is the default.
-The pressure update uses ``r_p = r``, inside the range 0 < r_p < 2 r in which
-Uzawa on the augmented Lagrangian converges for uniform r (Fortin & Glowinski).
+penalised and Brinkman solid alike, whatever the density or viscosity jump. A divergence
+mode of wavenumber k then contracts by about ``1/(1 + K (h k)^2)`` per iteration when
+density dominates (by ``1/(1 + K)`` when viscosity does), so the slowest, domain-scale
+modes set the count and it grows like (N^2/K) on refinement. Larger K costs round-off
+and, because the deferred correction is iterated along with Uzawa, fewer correction
+sweeps per step; K = 1e4 is the default (iteration counts against K:
+docs/measurements/flow.md). The pressure update uses ``r_p = r``, inside the range
+0 < r_p < 2 r in which Uzawa on the augmented Lagrangian converges for uniform r (Fortin &
+Glowinski).
 
-Cost: per step the matrix (:class:`~blockwave.flow.momentum_matrix.MomentumOperator`), the
-face fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`)
-and the factorisation; per iteration one solve, the correction of the iterate, ``G p``,
-``D u`` and the pressure update, written into buffers kept for the step. Dam break with
-obstacle (its first 41 steps at CFL 0.9, dt <= 0.01 s, van Leer), stepped alternately
-with the former operators and PARDISO driving in one process, the same numbers bit for
-bit (u, v, p and the water after 41 steps):
-
-    grid   Uzawa its/step   al_step        assembly       factorisation   an iteration   a solve alone
-    48^2        18.7        17.4 (59.7)    1.2 (16.8)     5-6 (5-6)       0.58 (2.00)    0.47 (0.51)
-    88^2        14.5        53.2 (181)     3.5 (56.8)     21-22 (21-22)   2.02 (7.01)    1.66 (1.80)
-
-(ms; in parentheses the former code), so PARDISO's factorisation and solves are now 80-85 %
-of the step.
+Per step: the matrix (:class:`~blockwave.flow.momentum_matrix.MomentumOperator`), the face
+fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`)
+and the factorisation; per iteration: one solve, the correction of the iterate, ``G p``,
+``D u`` and the pressure update, written into buffers kept for the step.
 """
 from __future__ import annotations
 
@@ -162,18 +150,17 @@ def al_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materia
     p = np.array(p_n, dtype=np.float64)
     x = x_n
     rhs, forcing, div = np.empty(x_n.size), np.empty(x_n.size), np.empty(p.shape)  # reused by every iteration
-    converged = False
-    for iteration in range(1, settings.max_iterations + 1):
+    converged, iterations = False, 0
+    while not converged and iterations < settings.max_iterations:
+        iterations += 1
         forcing = np.subtract(fixed_rhs, packed_gradient(grid, bc, p, forcing), out=forcing)
         rhs = correction(x, rhs)
         rhs += forcing
         x = lu.solve(rhs, x)
         max_div = _uzawa_update(divergence(grid, *grid.unpack(x), div), r, p)
-        if max_div * dt <= settings.tolerance:
-            converged = True
-            break
+        converged = max_div * dt <= settings.tolerance
     u, v = grid.unpack(x)
-    return StepResult(u.copy(), v.copy(), p, iteration, max_div, converged,
+    return StepResult(u.copy(), v.copy(), p, iterations, max_div, converged,
                       t_assembly, t_factor, time.perf_counter() - start)
 
 

@@ -12,64 +12,31 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
 
 * ``"pardiso"`` (default): Intel MKL PARDISO (Schenk & Gärtner 2004, Future Gener.
   Comput. Syst. 20, 475) through pypardiso, real non-symmetric (mtype 11), METIS
-  ordering, pivot perturbation 1e-13, no scaling or matching (they would tie the factors to the
-  first step's values, see PARDISO_IPARM). A run is then bit-reproducible from process to
-  process, restarts included; but in a process that has used SuperLU before, later PARDISO
-  runs differ in the last bits (6e-8 m/s after 30 steps of two-disc-collision: state the two
-  libraries' threading runtimes share), so compare runs made in fresh processes.
-  The matrix pattern is the same every step (the operator fixes the CSR slots), so the
-  ordering and symbolic factorisation (phase 11) are done once and each step only
-  refactorises numerically (phase 22); a solve is phase 33 alone. MKL is called directly
-  with the 1-based int32 indices made once per pattern (pypardiso's ``_call_pardiso``
-  converted both index arrays on every call): a solve of the 48^2 dam break with obstacle
-  (4704 unknowns, 3.0e5 nonzeros in the factors) 0.47 ms against 0.51 ms, 88^2 (15664,
-  1.3e6) 1.66 against 1.80 ms; the same solutions bit for bit. Its one refinement step is
-  about 30 % of a solve (0.30 and 1.30 ms without it).
+  ordering, pivot perturbation 1e-13, one step of iterative refinement, no scaling or
+  matching (they would tie the factors to the first step's values, see PARDISO_IPARM). A
+  run is then bit-reproducible from process to process, restarts included; but in a
+  process that has used SuperLU before, later PARDISO runs differ in the last bits (6e-8
+  m/s after 30 steps of two-disc-collision: state the two libraries' threading runtimes
+  share), so compare runs made in fresh processes. The matrix pattern is the same every
+  step (the operator fixes the CSR slots), so the ordering and symbolic factorisation
+  (phase 11) are done once and each step only refactorises numerically (phase 22); a
+  solve is phase 33 alone. MKL is called directly with the 1-based int32 indices made
+  once per pattern. One thread unless ``MKL_NUM_THREADS`` says otherwise: on a shared
+  machine threads cost more than they give.
 * ``"superlu"``: sparse LU with partial pivoting (Li 2005, ACM TOMS 31, 302) through
   :func:`scipy.sparse.linalg.splu`, ordering ``MMD_AT_PLUS_A`` (minimum degree on
   A + A^T), diagonal pivot threshold 0.01 and SymmetricMode: the matrix is structurally
-  symmetric and diagonally heavy. 128^2: factorisation 0.18 s, fill 4.1 M against 0.27 s
-  and 5.7 M for COLAMD; 256 x 128: 0.47 s, 9.0 M against 0.69 s and 13.2 M.
+  symmetric and diagonally heavy.
 * ``"superlu-reuse"``: the SuperLU factors of an earlier step's matrix precondition
-  GMRES (Saad & Schultz 1986) on the current one, started from the latest Uzawa iterate;
-  when a solve needs more than :data:`REUSE_KRYLOV_MAX` iterations the current matrix is
-  refactorised and solved directly.
+  GMRES (Saad & Schultz 1986, SIAM J. Sci. Stat. Comput. 7, 856) on the current one,
+  started from the latest Uzawa iterate; when a solve needs more than
+  :data:`REUSE_KRYLOV_MAX` iterations the current matrix is refactorised and solved
+  directly.
 * ``"ilu-gmres"``: incomplete LU (SuperLU's ILUTP, drop tolerance 1e-5, fill factor 20)
   as the GMRES preconditioner, rebuilt every step.
 
-Measured (``benchmarks/bench_linear.py``, dam break from rest, 2 cores shared with three
-other jobs, load 4-8, so only ratios within one run count): seconds per step spent in the
-factorisation and the Uzawa iterations (the solves plus the deferred correction and
-divergence around them, the same work for every backend), over 8 steps after a warm-up
-(3 at 256^2), as a multiple of the same run's ``superlu``:
-
-    backend          128x128   256x128   256x256      Uzawa its/step: 7.0, 9.2, 20
-    pardiso            0.51      0.59      0.57
-    superlu            1         1         1          (1.42, 2.52, 11.6 s/step loaded)
-    superlu-reuse      3.60      3.56      2.98       (LUs 4/8, 6/8, 1/3 steps)
-    ilu-gmres          6.53      7.13       -
-
-Factorisation alone (128^2, 1 thread, quiet): PARDISO 0.05-0.07 s against SuperLU
-0.21-0.29 s (fill 3.0 M against 4.1 M); a PARDISO solve with its one refinement step
-costs ~2x a SuperLU solve, which is why the step gains less than the factorisation.
-PARDISO on 2 threads under this load was 2-3x slower than on 1 (solves 0.035 s against
-0.016 s), hence one thread unless ``MKL_NUM_THREADS`` says otherwise. Every backend kept
-the largest relative residual at 4e-12 (direct) to 1e-11 (Krylov), the Uzawa counts and
-the water volume (to 4e-16) unchanged, and the velocity within 1.4e-10 (1.1e-9 for ILU)
-of ``superlu``'s; the front of a 32^2 dam break at 0.1 s was the same to 5 digits.
-``superlu-reuse`` loses because the density jump moves through cells every step: after
-one step GMRES with the old factors needs 3-10 iterations, after three steps 20-150,
-each costing an LU solve (~1/30 of a factorisation at 128^2) plus scipy's GMRES
-overhead, so the reuse rarely pays. ILU needs the tight drop tolerance to converge at
-all (1e-4: no convergence in 300 iterations), which makes it as dense as the LU and as
-slow to build.
-Algebraic multigrid (pyamg 5.4.1, 128^2): smoothed aggregation and Ruge-Stüben as GMRES
-preconditioners stalled at 1.8e-3 relative residual after 200 iterations, AIR took 83 s to
-set up and did not converge: the grad-div
-block ``r D^T D`` (r ~ 1e4 times the rest) has the divergence-free fields as a
-near-null space that point-wise smoothers and aggregation cannot represent, so it is
-not offered. scikit-umfpack has no binary wheel on PyPI for this platform (it
-builds against SuiteSparse), so UMFPACK was not tried.
+The speeds of the backends, and the solvers measured and not offered (algebraic multigrid,
+UMFPACK): docs/measurements/flow.md.
 """
 from __future__ import annotations
 
@@ -90,13 +57,11 @@ REUSE_KRYLOV_MAX = 10  # GMRES iterations with old factors before "superlu-reuse
 ILU_KRYLOV_MAX = 200
 ILU_DROP_TOLERANCE = 1e-5
 ILU_FILL_FACTOR = 20
-# iparm[0] = 1: own settings; [1] = 2: METIS; [7] = 1: one refinement step (MKL's default two cost a
-# third more per solve for 4e-12 instead of 3e-12 relative residual); [9] = 13: pivot perturbation 1e-13
-# (MKL's default for mtype 11); [10] = 0, [12] = 0: no scaling, no weighted matching. MKL computes those
-# two from the matrix values in the analysis (phase 11), which runs once per pattern: the factors then
-# depended on the first step's values and a restarted run left the uninterrupted one in the last bits.
-# Without them the analysis depends on the pattern alone; the matrix is diagonally heavy, and residuals
-# (3.8e-12 at 128^2) and speed (0.57 of superlu's step) were unchanged.
+# iparm[0] = 1: own settings; [1] = 2: METIS; [7] = 1: one refinement step (docs/measurements/flow.md);
+# [9] = 13: pivot perturbation 1e-13 (MKL's default for mtype 11); [10] = 0, [12] = 0: no scaling, no weighted
+# matching. MKL computes those two from the matrix values in the analysis (phase 11), which runs once per pattern,
+# so the factors would depend on the first step's values and a restarted run would leave the uninterrupted one in
+# the last bits. Without them the analysis depends on the pattern alone; the matrix is diagonally heavy.
 PARDISO_IPARM = (1, 2, 1, 13, 0, 0)
 SUPERLU_OPTIONS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.01, "options": {"SymmetricMode": True}}
 

@@ -120,7 +120,7 @@ def _stencil_pattern(bc):
     return indptr, indices[:indptr[n]].copy(), slots, scales, ghosts
 
 
-# _u_terms and _v_terms stay two kernels: merged over an axis, the matrix assembly ran 1-2 % slower
+# _u_terms and _v_terms stay two kernels: merged over an axis, the matrix assembly runs 1-2 % slower
 @njit(cache=True, inline="always")
 def _u_terms(i, j, Un, Vn, R, mu_c, mu_k, r, nx, dx, dy, dt, terms):
     """The 27 terms of the row of u-CV (i, j), neighbours :data:`_U_TERMS`: unsteady term, the

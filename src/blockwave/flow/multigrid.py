@@ -33,9 +33,8 @@ call. The cycle is symmetric, as CG needs:
   cells are at most sqrt(2) longer than those of the other direction (or the other has
   2 cells left): cells longer one way are coarsened along the other only
   (semi-coarsening, Trottenberg et al. §5.1), until they are near square, for the
-  point smoother damps only the errors smooth along the strong couplings (a 440 x 82
-  grid of 2.7:1 cells took 37 iterations halved both ways, 16 so). Every grid ends
-  with at most 2 x 2 cells;
+  point smoother damps only the errors smooth along the strong couplings. Every grid
+  ends with at most 2 x 2 cells;
 * transfer: piecewise-constant prolongation P (a fine cell takes the correction of the
   coarse cell holding it) and restriction R = P^T (the sum of the fine residuals of an
   aggregate);
@@ -47,32 +46,21 @@ call. The cycle is symmetric, as CG needs:
   factor 4 of the coarse cell's area, which keeps the coarse operators aware of where
   the density jumps; the factor 1/2 corrects the too-stiff coarse operator of constant
   interpolation (the over-correction of aggregation, Braess 1995, Numer. Math. 70, 281;
-  Blaheta 1986), and CG absorbs the rest. Measured (random right-hand side, 1e-10
-  relative max-norm, 64² to 512², open top): uniform beta 8-9 iterations; a 1000:1
-  layer, drop or both 9-13; sides that turn odd on several levels 15-17
-  (tests/test_multigrid.py). Alternatives measured and
-  rejected: bilinear prolongation with the same coefficients 18-41 iterations (growing
-  with the grid), a series (harmonic) combination of the coefficients along the normal
-  16-71, the full Galerkin operator 31-68;
+  Blaheta 1986), and CG absorbs the rest (iteration counts, and the transfers and
+  coarse operators measured against these: docs/measurements/flow.md);
 * coarsest level: Cholesky factor of its band matrix (LAPACK ``pbtrf`` through SciPy,
   cells numbered along the short side), the triangular solves compiled; one cell pinned
   to 0 when the operator is singular, which keeps the factor symmetric positive definite.
 
 Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``.
 
-Layout and cost: every level's arrays are allocated once per grid; a solve refills only
-the couplings and runs CG and its V-cycles in one compiled call (``_pcg``; the cycle
-called level by level from Python, its coarsest level by SuperLU: 0.9-1.0 ms per solve
-at 48² against 0.6-0.9 ms, same run). The CG residual is the finest level's right-hand
-side and the preconditioned residual its correction (no copies); the first sweep pair
-of each level starts from the zero guess without clearing it (each colour reads only the
-other); q = A d and d.q share a pass. Together 5-10 % off a solve (48² to 512 x 256, the
-same iterates bit for bit); fusing the residual into the restriction was slower (its
-scatter does not vectorise). At 256², one red-black sweep pair costs ~3 ns per cell
-(strided by the colouring), about two thirds of an iteration. Corrections and CG
-directions carry one layer of zero ghosts, so the stencils have no boundary branch. The kernels are serial: ``prange``
-over i in the smoother took 12 ms per sweep on 2 threads against 0.2 ms on one (thread
-wake-up on the shared machine).
+Layout: every level's arrays are allocated once per grid; a solve refills only the
+couplings and runs CG and its V-cycles in one compiled call (``_pcg``). The CG residual is
+the finest level's right-hand side and the preconditioned residual its correction (no
+copies); the first sweep pair of each level starts from the zero guess without clearing it
+(each colour reads only the other); q = A d and d.q share a pass. Corrections and CG
+directions carry one layer of zero ghosts, so the stencils have no boundary branch. The
+kernels are serial: on a shared machine the threads' wake-up costs more than a sweep.
 """
 from __future__ import annotations
 
@@ -373,7 +361,7 @@ def level_shapes(nx: int, ny: int, hx: float, hy: float) -> list[tuple[int, int]
 
 def _shifts(shapes: list[tuple[int, int]]) -> np.ndarray:
     """(levels - 1, 2): 1 where a level's side is halved on the next level, else 0."""
-    return np.array([[int(c != f) for f, c in zip(fine, coarse)] for fine, coarse in zip(shapes, shapes[1:])],
+    return np.array([[int(c != f) for f, c in zip(fine, coarse, strict=True)] for fine, coarse in zip(shapes, shapes[1:], strict=False)],
                     dtype=np.int64).reshape(-1, 2)
 
 
