@@ -66,12 +66,12 @@ from .bodies.ensemble import Ensemble
 from .bodies.solids import SolidField
 from .constants import BODY_CELL_FRACTION, time_tolerance
 from .case import Case
-from .flow.lagrangian import ALSettings, al_step
-from .flow.projection import ProjectionSettings, explicit_time_step, impose_rigid_motion, projection_step
-from .flow.operators import hydrostatic_pressure
+from .flow.differential import hydrostatic_pressure
+from .flow.scheme import flow_scheme
+from .flow.state import FaceForcing, FlowState
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
-from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
 from .interrupt import StopOnSignals
+from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
 from .output.checkpoint import FILE_NAME as CHECKPOINT_FILE
 from .output.checkpoint import check_restartable, read_checkpoint, write_checkpoint
 from .output.recorder import Recorder
@@ -81,29 +81,6 @@ from .vof.capacity import redistribute_excess
 
 GROWTH_LIMIT = 1.2
 STALLED_STEPS_LIMIT = 20
-
-
-@dataclass
-class FlowState:
-    """Everything that evolves: velocities, pressure, water fraction, clock."""
-
-    u: np.ndarray
-    v: np.ndarray
-    p: np.ndarray
-    water: np.ndarray
-    t: float = 0.0
-    step: int = 0
-    dt: float = 0.0
-
-    FIELDS = ("u", "v", "p", "water")
-
-    def state_dict(self) -> dict:
-        return {**{name: getattr(self, name).copy() for name in self.FIELDS}, "t": self.t, "step": self.step, "dt": self.dt}
-
-    def load_state_dict(self, saved: dict) -> None:
-        for name in self.FIELDS:
-            setattr(self, name, np.array(saved[name], dtype=np.float64))
-        self.t, self.step, self.dt = float(saved["t"]), int(saved["step"]), float(saved["dt"])
 
 
 @dataclass
@@ -136,22 +113,11 @@ class Simulation:
         self.water = Phase(case.fluid_water.density, case.fluid_water.viscosity)
         self.gravity = np.asarray(case.physics.gravity, dtype=float)
         self.gravity_magnitude = float(np.linalg.norm(self.gravity))
-        self.projection = case.solver.scheme == "projection"
-        if self.projection:
-            self.settings = ProjectionSettings(tolerance=case.solver.tolerance,
-                                               max_iterations=case.solver.multigrid_iterations,
-                                               limiter=case.solver.limiter)
-        else:
-            self.settings = ALSettings(
-                tolerance=case.solver.tolerance,
-                max_iterations=case.solver.max_iterations,
-                augmentation=case.solver.augmentation,
-                limiter=case.solver.limiter,
-                backend=case.solver.linear,
-            )
+        self.scheme = flow_scheme(case.solver, self.grid, self.boundary)
         self.out_dir = Path(out_dir) if out_dir is not None else Path("out") / case.name
         self.quiet = quiet
-        self.ensemble = Ensemble(case, self.grid, self.water.viscosity, case.time.dt_initial or case.time.dt_max)
+        self.ensemble = Ensemble(case, self.grid, self.water.viscosity, case.time.dt_initial or case.time.dt_max,
+                                 penalised=self.scheme.penalises_bodies)
         self.contacts = ContactModel(case, self.grid, self.ensemble) if self.ensemble.count else None
         self.state = self._initial_state()
         self.wet = bool(np.any(self.state.water > 0.0))  # no water: one fluid, no interface to track
@@ -159,7 +125,7 @@ class Simulation:
         self.moved_water = 0.0
         self.water_inflow = np.zeros(1)  # net water volume in through open sides
         self.speed_limit = self._speed_limit()
-        self.stalled_steps = 0  # consecutive steps the augmented Lagrangian did not converge
+        self.stalled_steps = 0  # consecutive steps the scheme's pressure iteration did not converge
         self.wall_seconds = 0.0  # of the earlier parts of a restarted run
         self.stopped_by: int | None = None  # the signal that interrupted the run
         self._resumed_recorder: dict | None = None  # the recorder's state of a restart
@@ -265,10 +231,7 @@ class Simulation:
         candidates = [case_time.dt_max]
         if self.wet:
             candidates += self._vof_bounds(h)
-        if self.projection:
-            materials = self.current_materials
-            candidates.append(explicit_time_step(grid, self.boundary, state.u, state.v, materials.rho_u, materials.rho_v,
-                                                 materials.mu_c, materials.mu_corner, case_time.cfl))
+        candidates.append(self.scheme.time_step_bound(state, self.current_materials, case_time.cfl))
         bodies = self.ensemble.state
         if self.ensemble.count:
             reach = float(np.max(np.hypot(*bodies.V.T) + np.abs(bodies.omega) * bodies.radius))
@@ -338,15 +301,9 @@ class Simulation:
         force_v = materials.rho_v * self.gravity[1]
         if drive is not None:
             force_u, force_v = force_u + drive[0], force_v + drive[1]
-        state = self.state
-        result = (projection_step if self.projection else al_step)(
-            self.grid, self.boundary, state.u, state.v, state.p,
-            materials.rho_u, materials.rho_v, materials.mu_c, materials.mu_corner,
-            force_u, force_v, dt, self.settings, penalty=self._penalty(brinkman),
-        )
-        if self.projection and self.ensemble.count:
-            result = impose_rigid_motion(self.grid, self.boundary, result, self.solid.footprints, self.ensemble.state.X,
-                                         materials.rho_u, materials.rho_v, dt, self.settings)
+        result = self.scheme.step(self.state, materials, FaceForcing(force_u, force_v, self._penalty(brinkman)), dt)
+        if self.ensemble.count:
+            result = self.scheme.hold_bodies_rigid(result, self.solid.footprints, self.ensemble.state.X, materials, dt)
         self.timings["assembly"] += result.t_assembly
         self.timings["factorisation"] += result.t_factor
         self.timings["iterations"] += result.t_iterations
@@ -451,8 +408,8 @@ class Simulation:
         self.stalled_steps = 0 if report.converged else self.stalled_steps + 1
         if self.stalled_steps >= STALLED_STEPS_LIMIT:
             raise Divergence(
-                f"{'multigrid' if self.projection else 'augmented Lagrangian'} did not reach"
-                f" max|div u|·dt ≤ {self.settings.tolerance:g}"
+                f"{self.scheme.iteration_label} did not reach"
+                f" max|div u|·dt ≤ {self.scheme.tolerance:g}"
                 f" for {self.stalled_steps} steps (last {report.max_div * report.dt:.3e}) at t = {self.state.t:.6g} s"
             )
 
