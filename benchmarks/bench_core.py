@@ -10,6 +10,7 @@ and VOF advection. Absolute times drift on shared machines, so the same run
 also times a yardstick: one SuperLU factorisation of the 5-point Laplacian on
 the same grid, and reports the solver's cost per step in yardsticks.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -60,13 +61,17 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="+", default=[128, 256])
     parser.add_argument("--steps", type=int, default=30)
     args = parser.parse_args()
-    print(f"{'grid':>9} {'steps':>5} {'wall s':>8} {'cell-steps/s':>13} {'per step / LU(Laplacian)':>25}"
-          f" {'assembly':>9} {'factor':>7} {'AL iter':>8} {'VOF':>6}")
+    print(
+        f"{'grid':>9} {'steps':>5} {'wall s':>8} {'cell-steps/s':>13} {'per step / LU(Laplacian)':>25}"
+        f" {'assembly':>9} {'factor':>7} {'AL iter':>8} {'VOF':>6}"
+    )
     for n in args.sizes:
         r = measure(n, args.steps)
-        print(f"{n:>4}x{n:<4} {r['steps']:>5} {r['wall']:>8.2f} {r['cell_steps_per_second']:>13.3e} "
-              f"{r['yardsticks_per_step']:>25.2f} {r['assembly']:>9.1%} {r['factorisation']:>7.1%} "
-              f"{r['iterations']:>8.1%} {r['vof']:>6.1%}")
+        print(
+            f"{n:>4}x{n:<4} {r['steps']:>5} {r['wall']:>8.2f} {r['cell_steps_per_second']:>13.3e} "
+            f"{r['yardsticks_per_step']:>25.2f} {r['assembly']:>9.1%} {r['factorisation']:>7.1%} "
+            f"{r['iterations']:>8.1%} {r['vof']:>6.1%}"
+        )
 
 
 if __name__ == "__main__":

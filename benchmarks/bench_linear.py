@@ -15,6 +15,7 @@ are from ``superlu``'s. A second, longer run (``--front-cells``, to ``--front-en
 compares the water front (largest x of a cell centre with C >= 0.5) and the volume.
 The machine is shared, so only the ratios within one run mean anything.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -53,8 +54,15 @@ class ResidualWatch:
 def dam_break(nx: int, ny: int, backend: str) -> Simulation:
     side = 5 * COLUMN
     size = [side * nx / max(nx, ny), side * ny / max(nx, ny)]
-    case = Case.load("dam-break", [f"domain.cells=[{nx},{ny}]", f"domain.size=[{size[0]},{size[1]}]",
-                                   "output.fields=false", f"solver.linear='{backend}'"])
+    case = Case.load(
+        "dam-break",
+        [
+            f"domain.cells=[{nx},{ny}]",
+            f"domain.size=[{size[0]},{size[1]}]",
+            "output.fields=false",
+            f"solver.linear='{backend}'",
+        ],
+    )
     return Simulation(case, out_dir=None, quiet=True)
 
 
@@ -74,10 +82,15 @@ def steps_run(nx: int, ny: int, backend: str, steps: int) -> dict:
     spent = simulation.timings["factorisation"] + simulation.timings["iterations"]
     iterations = [simulation.advance(simulation.next_dt()).iterations for _ in range(steps)]
     spent = simulation.timings["factorisation"] + simulation.timings["iterations"] - spent
-    return {"seconds": spent / steps, "uzawa": float(np.mean(iterations)), "factorizations": solver.factorizations - factorizations,
-            "krylov": solver.krylov_iterations - krylov, "residual": watch.worst,
-            "u": np.concatenate([simulation.state.u.ravel(), simulation.state.v.ravel()]),
-            "volume": float(simulation.state.water.sum())}
+    return {
+        "seconds": spent / steps,
+        "uzawa": float(np.mean(iterations)),
+        "factorizations": solver.factorizations - factorizations,
+        "krylov": solver.krylov_iterations - krylov,
+        "residual": watch.worst,
+        "u": np.concatenate([simulation.state.u.ravel(), simulation.state.v.ravel()]),
+        "volume": float(simulation.state.water.sum()),
+    }
 
 
 def front_run(cells: int, backend: str, end: float) -> tuple[float, float, float]:
@@ -85,20 +98,28 @@ def front_run(cells: int, backend: str, end: float) -> tuple[float, float, float
     started = time.perf_counter()
     while simulation.state.t < end - 1e-12:
         simulation.advance(min(simulation.next_dt(), end - simulation.state.t))
-    return front(simulation), float(simulation.state.water.sum() * simulation.grid.dx * simulation.grid.dy), time.perf_counter() - started
+    return (
+        front(simulation),
+        float(simulation.state.water.sum() * simulation.grid.dx * simulation.grid.dy),
+        time.perf_counter() - started,
+    )
 
 
 def compare_grid(nx: int, ny: int, backends: list[str], steps: int) -> None:
     results = {backend: steps_run(nx, ny, backend, steps) for backend in backends}
     reference = results.get(REFERENCE, results[backends[0]])
     print(f"\n{nx}x{ny} ({(nx + 1) * ny + nx * (ny + 1)} unknowns), {steps} steps after one warm-up")
-    print(f"{'backend':>14} {'s/step':>8} {'/superlu':>9} {'Uzawa':>6} {'LUs':>4} {'Krylov':>7} {'max residual':>13}"
-          f" {'|du|/|u| vs ref':>16} {'dV/V vs ref':>12}")
+    print(
+        f"{'backend':>14} {'s/step':>8} {'/superlu':>9} {'Uzawa':>6} {'LUs':>4} {'Krylov':>7} {'max residual':>13}"
+        f" {'|du|/|u| vs ref':>16} {'dV/V vs ref':>12}"
+    )
     for backend, r in results.items():
         du = np.max(np.abs(r["u"] - reference["u"])) / np.max(np.abs(reference["u"]))
         dv = abs(r["volume"] - reference["volume"]) / reference["volume"]
-        print(f"{backend:>14} {r['seconds']:>8.3f} {r['seconds'] / reference['seconds']:>9.2f} {r['uzawa']:>6.1f}"
-              f" {r['factorizations']:>4} {r['krylov']:>7} {r['residual']:>13.1e} {du:>16.1e} {dv:>12.1e}")
+        print(
+            f"{backend:>14} {r['seconds']:>8.3f} {r['seconds'] / reference['seconds']:>9.2f} {r['uzawa']:>6.1f}"
+            f" {r['factorizations']:>4} {r['krylov']:>7} {r['residual']:>13.1e} {du:>16.1e} {dv:>12.1e}"
+        )
 
 
 def compare_fronts(cells: int, backends: list[str], end: float) -> None:

@@ -26,6 +26,7 @@ at 256 x 128 factorisation 45 %, iterations 50 % (PARDISO's substitutions).
     .venv/bin/python benchmarks/bench_scaling.py                     # full table
     .venv/bin/python benchmarks/bench_scaling.py --sizes 512 --schemes projection
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,8 +41,16 @@ LABELS = ("predict/asm", "setup/factor", "iterations", "vof", "bodies", "other")
 
 def measure(scheme: str, nx: int, steps: int, warmup: int) -> dict:
     ny = nx // 2
-    case = Case.load("dam-break", [f"domain.cells=[{nx},{ny}]", f"solver.scheme={scheme}", "time.end=10",
-                                   "output.fields=false", "output.frames=false"])
+    case = Case.load(
+        "dam-break",
+        [
+            f"domain.cells=[{nx},{ny}]",
+            f"solver.scheme={scheme}",
+            "time.end=10",
+            "output.fields=false",
+            "output.frames=false",
+        ],
+    )
     simulation = Simulation(case, quiet=True)
     for _ in range(warmup):
         simulation.advance(simulation.next_dt())
@@ -53,14 +62,23 @@ def measure(scheme: str, nx: int, steps: int, warmup: int) -> dict:
     wall = time.perf_counter() - started
     split = [simulation.timings[name] - before[name] for name in STAGES]
     split.append(wall - sum(split))
-    return {"scheme": scheme, "cells": nx * ny, "size": f"{nx}x{ny}", "rate": nx * ny * steps / wall,
-            "iterations": iterations / steps, "step_s": wall / steps, "split": [s / wall for s in split]}
+    return {
+        "scheme": scheme,
+        "cells": nx * ny,
+        "size": f"{nx}x{ny}",
+        "rate": nx * ny * steps / wall,
+        "iterations": iterations / steps,
+        "step_s": wall / steps,
+        "split": [s / wall for s in split],
+    }
 
 
 def format_row(row: dict) -> str:
     split = " ".join(f"{100 * s:>11.1f}%" for s in row["split"])
-    return (f"{row['scheme']:>20} {row['size']:>10} {row['cells']:>8} {row['rate']:>12.3e} {row['step_s']:>9.4f}"
-            f" {row['iterations']:>7.1f} {split}")
+    return (
+        f"{row['scheme']:>20} {row['size']:>10} {row['cells']:>8} {row['rate']:>12.3e} {row['step_s']:>9.4f}"
+        f" {row['iterations']:>7.1f} {split}"
+    )
 
 
 def main() -> None:
@@ -71,8 +89,9 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=3)
     parser.add_argument("--al-max", type=int, default=256, help="largest nx run with the augmented Lagrangian")
     args = parser.parse_args()
-    head = (f"{'scheme':>20} {'cells':>10} {'N':>8} {'cell-st/s':>12} {'s/step':>9} {'its':>7} "
-            + " ".join(f"{label:>12}" for label in LABELS))
+    head = f"{'scheme':>20} {'cells':>10} {'N':>8} {'cell-st/s':>12} {'s/step':>9} {'its':>7} " + " ".join(
+        f"{label:>12}" for label in LABELS
+    )
     print(head)
     print("-" * len(head))
     for scheme in args.schemes:

@@ -1,4 +1,5 @@
 """Case texts and helpers shared by the tests of the case package (tests/test_case_*.py)."""
+
 import pytest
 
 from blockwave.case import Case, CaseError

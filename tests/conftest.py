@@ -5,6 +5,7 @@ tests run the same examples here and on CI's fresh machine, so CI cannot turn re
 example nobody has seen. ``HYPOTHESIS_PROFILE=explore`` draws new random examples (and
 more of them) to look for failures.
 """
+
 import os
 
 from hypothesis import settings

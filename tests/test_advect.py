@@ -4,6 +4,7 @@ Error measure of both benchmarks: E = sum |C(T) - C(0)| dx dy, the L1 error of R
 Kothe (1998) (Xie & Xiao 2017, JCP 349, eq. (34)); for Zalesak's disc it is divided by
 the initial water volume, as Rudman (1997) does, to compare with his table.
 """
+
 import time
 
 import numpy as np
@@ -99,8 +100,10 @@ def test_sweep_order_alternates():
     assert np.abs(even - advect(C, u, v, dt, grid, [NO_SLIP] * 4, 1)).max() > 1e-6
 
 
-@pytest.mark.parametrize("sides", [(False, False, False, False), (True, True, False, False),
-                                   (True, True, True, False), (False, True, False, True)])
+@pytest.mark.parametrize(
+    "sides",
+    [(False, False, False, False), (True, True, False, False), (True, True, True, False), (False, True, False, True)],
+)
 def test_row_and_line_sweeps_give_the_same_numbers(sides):
     """The x sweep's loop (row by row) and the y sweep's (line by line) are two memory
     orders of one update: on the same arrays, in either layout, the same bits, with F
@@ -210,8 +213,10 @@ def test_zalesak_slotted_disc():
     C, cfl, seconds = run(C0, lambda t: (u, v), 1.0 / steps, steps, grid, [OPEN] * 4)
     volume_error = check_conservative_and_bounded(C0, C, grid)
     E = np.abs(C - C0).sum() * grid.cell_area / water_volume(C0, grid)
-    print(f"\nZalesak 128^2: CFL {cfl:.3f}, {steps} steps in {seconds:.2f} s, "
-          f"volume error {volume_error:.2e}, E/V0 {E:.3e} (Rudman Youngs 1.09e-2)")
+    print(
+        f"\nZalesak 128^2: CFL {cfl:.3f}, {steps} steps in {seconds:.2f} s, "
+        f"volume error {volume_error:.2e}, E/V0 {E:.3e} (Rudman Youngs 1.09e-2)"
+    )
     assert E <= 2.0 * 1.09e-2
 
 
@@ -233,12 +238,20 @@ def test_rider_kothe_single_vortex():
     period = 8.0
     u0, v0 = face_velocities(np.sin(np.pi * X) ** 2 * np.sin(np.pi * Y) ** 2 / np.pi, grid)
     steps = 2048  # dt = 1/256: peak |u| dt / dx just below 1/2
-    C, cfl, seconds = run(C0, lambda t: (np.cos(np.pi * t / period) * u0, np.cos(np.pi * t / period) * v0),
-                          period / steps, steps, grid, [NO_SLIP] * 4)
+    C, cfl, seconds = run(
+        C0,
+        lambda t: (np.cos(np.pi * t / period) * u0, np.cos(np.pi * t / period) * v0),
+        period / steps,
+        steps,
+        grid,
+        [NO_SLIP] * 4,
+    )
     volume_error = check_conservative_and_bounded(C0, C, grid)
     E = np.abs(C - C0).sum() * grid.cell_area
-    print(f"\nRider-Kothe vortex 128^2, T = 8: CFL {cfl:.4f}, {steps} steps in {seconds:.2f} s, "
-          f"volume error {volume_error:.2e}, E {E:.3e} (Rider & Kothe 1.44e-3)")
+    print(
+        f"\nRider-Kothe vortex 128^2, T = 8: CFL {cfl:.4f}, {steps} steps in {seconds:.2f} s, "
+        f"volume error {volume_error:.2e}, E {E:.3e} (Rider & Kothe 1.44e-3)"
+    )
     assert E <= 2.0 * 1.44e-3
 
 
@@ -270,8 +283,7 @@ def _blocked_rotation(grid, block, width):
     X, Y = corners(grid)
     psi0 = -np.pi * ((X - 0.5) ** 2 + (Y - 0.5) ** 2)
     (x0, x1), (y0, y1) = block
-    d = np.hypot(np.maximum(np.maximum(x0 - X, X - x1), 0.0),
-                 np.maximum(np.maximum(y0 - Y, Y - y1), 0.0))
+    d = np.hypot(np.maximum(np.maximum(x0 - X, X - x1), 0.0), np.maximum(np.maximum(y0 - Y, Y - y1), 0.0))
     psi_b = -np.pi * (0.5 * (x0 + x1) - 0.5) ** 2 - np.pi * (0.5 * (y0 + y1) - 0.5) ** 2
     return face_velocities(psi_b + (psi0 - psi_b) * np.minimum(d / width, 1.0) ** 2, grid)
 
@@ -318,8 +330,10 @@ def test_static_solid_keeps_water_out():
     assert overshoot > 1e-3  # cut cells did overfill (effective CFL |u| dt / (kappa dx)) ...
     assert moved > 0.0  # ... and the redistribution put it back
     volume_error = abs(water_volume(C, grid) - volume0) / volume0
-    print(f"\nstatic solid 64^2, {steps} steps: volume error {volume_error:.2e}, "
-          f"max overshoot before redistribution {overshoot:.2e}, moved {moved:.2e}")
+    print(
+        f"\nstatic solid 64^2, {steps} steps: volume error {volume_error:.2e}, "
+        f"max overshoot before redistribution {overshoot:.2e}, moved {moved:.2e}"
+    )
     assert volume_error <= 1e-13
 
 

@@ -16,6 +16,7 @@ channel in l^2/nu = 0.1 s and the disc's inertial time is ~2 ms, so the speed av
 0.05-0.15 s is the terminal one. The ends of the channel are 8 d and 16 d away, where a Stokes
 disturbance between walls has decayed by exp(-pi x / 2l) < 1e-3.
 """
+
 from __future__ import annotations
 
 import math
@@ -118,7 +119,8 @@ def test_dense_disc_keeps_sinking_after_water_entry():
         if simulation.state.t > 0.25 and lowest > 0.05:
             assert simulation.ensemble.state.V[0, 1] < 0.0, (
                 f"t = {simulation.state.t:.3f} s: the disc rises at {simulation.ensemble.state.V[0, 1]:.3f} m/s,"
-                f" lowest point {lowest:.3f} m above the floor")
+                f" lowest point {lowest:.3f} m above the floor"
+            )
 
 
 def test_floating_box_settles_at_half_immersion():

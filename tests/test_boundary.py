@@ -1,4 +1,5 @@
 """The boundary's ghost values and padded fields against a NumPy reference written from the rules."""
+
 import numpy as np
 import pytest
 
@@ -70,9 +71,12 @@ def random_problem(rng, grid, kinds):
             boundary.tangential[side] = rng.normal(size=boundary.tangential[side].size)
     nx, ny = grid.nx, grid.ny
     fields = dict(
-        rho_u=rng.uniform(1, 1000, (nx + 1, ny)), rho_v=rng.uniform(1, 1000, (nx, ny + 1)),
-        mu_c=rng.uniform(0.1, 10, (nx, ny)), mu_k=rng.uniform(0.1, 10, (nx + 1, ny + 1)),
-        r=rng.uniform(1, 100, (nx, ny)), dt=0.01,
+        rho_u=rng.uniform(1, 1000, (nx + 1, ny)),
+        rho_v=rng.uniform(1, 1000, (nx, ny + 1)),
+        mu_c=rng.uniform(0.1, 10, (nx, ny)),
+        mu_k=rng.uniform(0.1, 10, (nx + 1, ny + 1)),
+        r=rng.uniform(1, 100, (nx, ny)),
+        dt=0.01,
     )
     x_n = rng.normal(size=grid.n_u + grid.n_v)
     return boundary, fields, x_n

@@ -3,13 +3,13 @@
 
 Sums of exact fractions (areas): 1e-12 relative, as in tests/test_rasterise.py.
 """
+
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_footprint import EXAMPLES, GRID, centres
 
 from blockwave.bodies.brinkman import (
     brinkman_coefficients,
@@ -19,6 +19,7 @@ from blockwave.bodies.brinkman import (
 from blockwave.bodies.rasterise import solid_fraction
 from blockwave.bodies.shapes import Disc
 from blockwave.bodies.solids import obstacle_fraction
+from test_footprint import EXAMPLES, GRID, centres
 
 AREA_RTOL = 1e-12
 
@@ -38,8 +39,7 @@ def test_brinkman_force_of_a_uniform_velocity_is_lambda_u_sum_of_face_fractions(
     v = np.full_like(rho_v, -0.2)
     F = brinkman_force(GRID, lam_u, lam_v, u, v)
     # F = Σ λ_f u_f dV whatever the rule: for a uniform velocity, λ u times Σ χ_f dV.
-    np.testing.assert_allclose(F, (0.3 * lam_u.sum() * GRID.cell_area, -0.2 * lam_v.sum() * GRID.cell_area),
-                               rtol=1e-14)
+    np.testing.assert_allclose(F, (0.3 * lam_u.sum() * GRID.cell_area, -0.2 * lam_v.sum() * GRID.cell_area), rtol=1e-14)
     area = math.pi * R**2
     if faces == "mean":
         # Each cell gives half its fraction to each of its two faces: Σ χ_f dV = area exactly.

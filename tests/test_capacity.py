@@ -1,4 +1,5 @@
 """Redistribution of water over a cell's capacity 1 - Cs: conservation, bounds, locality."""
+
 import numpy as np
 import pytest
 from hypothesis import given, settings

@@ -1,6 +1,7 @@
 """One-line case errors naming the key, the value and what is allowed."""
 
 import pytest
+
 from case_texts import MINIMAL, error_of, with_section
 
 
@@ -19,37 +20,87 @@ from case_texts import MINIMAL, error_of, with_section
         (MINIMAL.replace('"minimal"', '"../up"'), 'name = "../up": must start with a letter or digit'),
         (MINIMAL.replace('name = "minimal"', ""), "name: required key missing"),
         (MINIMAL + "colour = 1\n", "time.colour = 1: unknown key"),
-        (with_section("[solver]\nscheme = 'multigrid'\n"), "solver.scheme = \"multigrid\": must be one of"),
+        (with_section("[solver]\nscheme = 'multigrid'\n"), 'solver.scheme = "multigrid": must be one of'),
         (with_section("[solver]\nmax_iterations = 0\n"), "solver.max_iterations = 0: must be ≥ 1"),
         (with_section("[solver]\nlimiter = 'minmod'\n"), "solver.limiter"),
         (with_section("[collision]\nrestitution = 1.5\n"), "collision.restitution = 1.5: must be ≤ 1"),
         (with_section("[collision]\nzone_cells = 0\n"), "collision.zone_cells = 0: must be ≥ 1"),
         (with_section("[output]\nfields = 1\n"), "output.fields = 1: must be true or false"),
         (with_section("[output]\nevery = 0\n"), "output.every = 0: must be > 0"),
-        (with_section("[output]\ngauges = [0.5, 1.5]\n"), "output.gauges = [0.5, 1.5]: each must be within the domain, 0 ≤ x ≤ 1"),
-        (with_section("[boundary]\nleft = 'wall'\n"), "boundary.left = \"wall\": must be one of 'no-slip', 'free-slip', 'open' or 'inflow'"),
+        (
+            with_section("[output]\ngauges = [0.5, 1.5]\n"),
+            "output.gauges = [0.5, 1.5]: each must be within the domain, 0 ≤ x ≤ 1",
+        ),
+        (
+            with_section("[boundary]\nleft = 'wall'\n"),
+            "boundary.left = \"wall\": must be one of 'no-slip', 'free-slip', 'open' or 'inflow'",
+        ),
         (with_section("[boundary]\nleft = 'inflow'\n"), "boundary.inflow: required: left is inflow"),
-        (with_section("[boundary]\ninflow = { side = 'left', u = '1' }\n"), 'boundary.inflow.side = "left": must name a side of kind inflow'),
-        (with_section("[boundary]\nleft = 'inflow'\nright = 'inflow'\ninflow = { side = 'left' }\n"), "boundary.right = \"inflow\": only one side"),
-        (with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = 'x' }\n"), "boundary.inflow.u = \"x\": refused the name 'x'"),
-        (with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = 'y < 1' }\n"), "must be a numeric profile"),
+        (
+            with_section("[boundary]\ninflow = { side = 'left', u = '1' }\n"),
+            'boundary.inflow.side = "left": must name a side of kind inflow',
+        ),
+        (
+            with_section("[boundary]\nleft = 'inflow'\nright = 'inflow'\ninflow = { side = 'left' }\n"),
+            'boundary.right = "inflow": only one side',
+        ),
+        (
+            with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = 'x' }\n"),
+            "boundary.inflow.u = \"x\": refused the name 'x'",
+        ),
+        (
+            with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = 'y < 1' }\n"),
+            "must be a numeric profile",
+        ),
         (with_section("[water]\nregion = 'x < 0.1 and'\n"), 'water.region = "x < 0.1 and": does not parse'),
-        (with_section("[water]\nregion = 'x + y'\n"), "water.region = \"x + y\": must be a condition"),
-        (with_section("[water]\nregion = 'x > 2'\n"), "water.region = \"x > 2\": holds no water inside the domain"),
-        (with_section("[[fluid]]\nname = 'air'\ndensity = 1.2\nviscosity = 0.0\n"), "fluid = [{ name = \"air\""),
-        (with_section("[[fluid]]\nname = 'oil'\ndensity = 900.0\nviscosity = 0.1\n"), "fluid.0.name = \"oil\": must be one of 'air' or 'water'"),
+        (with_section("[water]\nregion = 'x + y'\n"), 'water.region = "x + y": must be a condition'),
+        (with_section("[water]\nregion = 'x > 2'\n"), 'water.region = "x > 2": holds no water inside the domain'),
+        (with_section("[[fluid]]\nname = 'air'\ndensity = 1.2\nviscosity = 0.0\n"), 'fluid = [{ name = "air"'),
+        (
+            with_section("[[fluid]]\nname = 'oil'\ndensity = 900.0\nviscosity = 0.1\n"),
+            "fluid.0.name = \"oil\": must be one of 'air' or 'water'",
+        ),
         (with_section("[[fluid]]\nname = 'air'\ndensity = 0\nviscosity = 0.0\n"), "fluid.0.density = 0: must be > 0"),
         (with_section("[[body]]\nshape = 'square'\n"), "body.0.shape = \"square\": must be one of 'disc', 'polygon'"),
         (with_section("[[body]]\nradius = 0.1\n"), "body.0.shape: required key missing"),
-        (with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.25]\n"), "body.0.density: required key missing"),
-        (with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.25]\ndensity = 2.0\nmass = 1.0\n"), "body.0.mass = 1.0: unknown key; allowed here: shape, radius, center, angle, density"),
-        (with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.45]\ndensity = 2.0\n"), "body.0.center = [0.5, 0.45]: the body must lie inside the domain"),
-        (with_section("[[body]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]\ndensity = 2.0\n"), "body.0.vertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]: must be a convex polygon"),
-        (with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [0.5, 0], [1, 0]]\n"), "obstacle.0.vertices = [[0, 0], [0.5, 0], [1, 0]]: the polygon is degenerate"),
-        (with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0]]\n"), "obstacle.0.vertices = [[0, 0], [1, 0]]: must have at least 3 items"),
-        (with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [1]]\n"), "obstacle.0.vertices = [[0, 0], [1, 0], [1]]: each must have at least 2 items"),
-        (with_section("[[obstacle]]\nshape = 'disc'\nradius = 0.1\ncenter = [2.0, 0.2]\n"), "obstacle.0.center = [2.0, 0.2]: the obstacle must overlap the domain"),
-        (with_section("[[obstacle]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.2]\ndensity = 1.0\n"), "obstacle.0.density = 1.0: unknown key"),
+        (
+            with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.25]\n"),
+            "body.0.density: required key missing",
+        ),
+        (
+            with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.25]\ndensity = 2.0\nmass = 1.0\n"),
+            "body.0.mass = 1.0: unknown key; allowed here: shape, radius, center, angle, density",
+        ),
+        (
+            with_section("[[body]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.45]\ndensity = 2.0\n"),
+            "body.0.center = [0.5, 0.45]: the body must lie inside the domain",
+        ),
+        (
+            with_section(
+                "[[body]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]\ndensity = 2.0\n"
+            ),
+            "body.0.vertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]: must be a convex polygon",
+        ),
+        (
+            with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [0.5, 0], [1, 0]]\n"),
+            "obstacle.0.vertices = [[0, 0], [0.5, 0], [1, 0]]: the polygon is degenerate",
+        ),
+        (
+            with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0]]\n"),
+            "obstacle.0.vertices = [[0, 0], [1, 0]]: must have at least 3 items",
+        ),
+        (
+            with_section("[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [1]]\n"),
+            "obstacle.0.vertices = [[0, 0], [1, 0], [1]]: each must have at least 2 items",
+        ),
+        (
+            with_section("[[obstacle]]\nshape = 'disc'\nradius = 0.1\ncenter = [2.0, 0.2]\n"),
+            "obstacle.0.center = [2.0, 0.2]: the obstacle must overlap the domain",
+        ),
+        (
+            with_section("[[obstacle]]\nshape = 'disc'\nradius = 0.1\ncenter = [0.5, 0.2]\ndensity = 1.0\n"),
+            "obstacle.0.density = 1.0: unknown key",
+        ),
     ],
 )
 def test_refusals_are_one_line_naming_key_value_and_rule(text, expected):

@@ -1,9 +1,9 @@
 """Overrides ``--set key.path=value``."""
 
 import pytest
-from case_texts import DESIGN_EXAMPLE, MINIMAL, error_of
 
 from blockwave.case import Case
+from case_texts import DESIGN_EXAMPLE, MINIMAL, error_of
 
 
 def test_overrides_of_the_design_examples():
@@ -30,7 +30,7 @@ def test_override_strings_and_new_sections():
         ("fluid.0.density=1", "fluid.0: no such entry: the case file has no [[fluid]] tables"),
         ("name.first=1", 'name = "minimal": is a value, not a table'),
         ("time.end", '--set = "time.end": expected key.path=value'),
-        ("=1", "--set = \"=1\": expected key.path=value"),
+        ("=1", '--set = "=1": expected key.path=value'),
         ("time..end=1", "expected key.path=value"),
     ],
 )

@@ -1,11 +1,12 @@
 """Cell fractions of a water region."""
+
 import math
 
 import numpy as np
 import pytest
-from case_texts import with_section
 
 from blockwave.case import Case
+from case_texts import with_section
 
 
 def test_water_fraction_aligned_rectangle_is_exact():

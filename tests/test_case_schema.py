@@ -1,12 +1,13 @@
 """The case schema: defaults, sections, checks across keys and what a case gives the solver."""
+
 import math
 
 import numpy as np
 import pytest
-from case_texts import DESIGN_EXAMPLE, MINIMAL, error_of, with_section
 
 from blockwave.case import Case, CaseError
 from blockwave.grid import FREE_SLIP, INFLOW, LEFT, NO_SLIP, OPEN, TOP, Grid
+from case_texts import DESIGN_EXAMPLE, MINIMAL, error_of, with_section
 
 
 def test_minimal_case_takes_the_defaults():
@@ -42,7 +43,9 @@ def test_projection_runs_and_its_keys_are_checked():
     case.check_runnable()
     assert (case.solver.scheme, case.solver.multigrid_iterations) == ("projection", 30)
     assert Case.from_text(MINIMAL).solver.multigrid_iterations == 100
-    assert "solver.multigrid_iterations = 0: must be ≥ 1" in error_of(with_section("[solver]\nmultigrid_iterations = 0\n"))
+    assert "solver.multigrid_iterations = 0: must be ≥ 1" in error_of(
+        with_section("[solver]\nmultigrid_iterations = 0\n")
+    )
 
 
 def test_grid_from_the_domain():
@@ -57,7 +60,9 @@ def test_boundary_kinds_and_walls():
 
 
 def test_inflow_profile_at_faces_and_corners():
-    text = with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '4*y*(0.5-y)/0.5**2', v = '0.1*y' }\n")
+    text = with_section(
+        "[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '4*y*(0.5-y)/0.5**2', v = '0.1*y' }\n"
+    )
     case = Case.from_text(text)
     grid = case.grid()
     boundary = case.boundary_conditions(grid)
@@ -77,7 +82,9 @@ def test_inflow_on_top_is_a_function_of_x():
 
 
 def test_non_finite_inflow_is_refused_when_evaluated():
-    case = Case.from_text(with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '1/(y - 0.025)' }\n"))
+    case = Case.from_text(
+        with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '1/(y - 0.025)' }\n")
+    )
     with pytest.raises(CaseError, match=r'boundary.inflow.u = "1/\(y - 0.025\)": is not finite'):
         case.boundary_conditions(case.grid())
 
@@ -92,7 +99,10 @@ def test_movie_and_checkpoints_are_runnable_and_a_movie_needs_the_fields():
     Case.from_text(text + "movie = true\ncheckpoint_every = 0.1\n").check_runnable()
     with pytest.raises(CaseError) as error:
         Case.from_text(text + "movie = true\nfields = false\n").check_runnable()
-    assert str(error.value) == "case error: output.movie = true: needs output.fields = true (the movie is drawn from the field snapshots)"
+    assert (
+        str(error.value)
+        == "case error: output.movie = true: needs output.fields = true (the movie is drawn from the field snapshots)"
+    )
 
 
 def test_collision_clearance_below_one_and_a_half_cells_is_refused():

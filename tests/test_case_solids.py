@@ -1,14 +1,17 @@
 """Solids of a case: polygon order, centroid, rotation and convexity."""
+
 import math
 
 import numpy as np
-from case_texts import error_of, with_section
 
 from blockwave.case import Case
+from case_texts import error_of, with_section
 
 
 def test_clockwise_polygon_is_reordered_counter_clockwise():
-    case = Case.from_text(with_section("[[body]]\nshape = 'polygon'\nvertices = [[0.1, 0.1], [0.1, 0.3], [0.3, 0.1]]\ndensity = 2.0\n"))
+    case = Case.from_text(
+        with_section("[[body]]\nshape = 'polygon'\nvertices = [[0.1, 0.1], [0.1, 0.3], [0.3, 0.1]]\ndensity = 2.0\n")
+    )
     body = case.body[0]
     assert body.vertices == [[0.3, 0.1], [0.1, 0.3], [0.1, 0.1]]
     assert math.isclose(body.area, 0.02) and np.allclose(body.center, [0.5 / 3, 0.5 / 3])
@@ -16,13 +19,23 @@ def test_clockwise_polygon_is_reordered_counter_clockwise():
 
 
 def test_polygon_angle_turns_about_the_centroid():
-    square = "[[obstacle]]\nshape = 'polygon'\nvertices = [[0.4, 0.1], [0.6, 0.1], [0.6, 0.3], [0.4, 0.3]]\nangle = {}\n"
+    square = (
+        "[[obstacle]]\nshape = 'polygon'\nvertices = [[0.4, 0.1], [0.6, 0.1], [0.6, 0.3], [0.4, 0.3]]\nangle = {}\n"
+    )
     turned = Case.from_text(with_section(square.format(math.pi / 4))).obstacle[0]
     xmin, xmax, ymin, ymax = turned.extent()
     half_diagonal = 0.1 * math.sqrt(2)
-    assert np.allclose([xmin, xmax, ymin, ymax], [0.5 - half_diagonal, 0.5 + half_diagonal, 0.2 - half_diagonal, 0.2 + half_diagonal])
+    assert np.allclose(
+        [xmin, xmax, ymin, ymax], [0.5 - half_diagonal, 0.5 + half_diagonal, 0.2 - half_diagonal, 0.2 + half_diagonal]
+    )
 
 
 def test_self_intersecting_star_is_refused():
-    star = [[0.5 + 0.2 * math.cos(math.pi / 2 + k * 4 * math.pi / 5), 0.25 + 0.2 * math.sin(math.pi / 2 + k * 4 * math.pi / 5)] for k in range(5)]
+    star = [
+        [
+            0.5 + 0.2 * math.cos(math.pi / 2 + k * 4 * math.pi / 5),
+            0.25 + 0.2 * math.sin(math.pi / 2 + k * 4 * math.pi / 5),
+        ]
+        for k in range(5)
+    ]
     assert "must be a convex polygon" in error_of(with_section(f"[[obstacle]]\nshape = 'polygon'\nvertices = {star}\n"))

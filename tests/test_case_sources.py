@@ -1,9 +1,9 @@
 """Case sources: shipped cases, case files, TOML syntax errors."""
 
 import pytest
-from case_texts import MINIMAL, error_of
 
 from blockwave.case import Case, CaseError, shipped_cases
+from case_texts import MINIMAL, error_of
 
 
 def test_every_shipped_case_loads_and_has_a_description():
@@ -27,5 +27,7 @@ def test_unknown_source_lists_the_shipped_cases():
 
 
 def test_toml_syntax_error_gives_the_line():
-    assert error_of(MINIMAL + "cfl = = 0.3\n").startswith("case error: case: line 8, column 7: invalid TOML (Invalid value)")
+    assert error_of(MINIMAL + "cfl = = 0.3\n").startswith(
+        "case error: case: line 8, column 7: invalid TOML (Invalid value)"
+    )
     assert "line 3" in error_of('name = "x"\n\nsize = \n')

@@ -1,4 +1,5 @@
 """checkpoint.h5: exact round trip, atomic replacement, refusals of foreign files and cases."""
+
 import h5py
 import numpy as np
 import pytest

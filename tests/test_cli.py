@@ -1,4 +1,5 @@
 """The command line, in process: bad input gives one line on stderr, exit 2, no files."""
+
 import signal
 
 import pytest
@@ -39,6 +40,7 @@ def case_file(tmp_path):
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Fail the test if a bad case ever reaches the simulation."""
+
     def refuse(*arguments, **keywords):
         raise AssertionError("a bad case reached the simulation")
 
@@ -48,24 +50,59 @@ def no_simulation(monkeypatch):
 BAD_CASES = [
     ("wrong type", GOOD.replace("end = 0.01", 'end = "soon"'), [], 'case error: time.end = "soon": must be a number'),
     ("unknown key", GOOD + "colour = 'blue'\n", [], 'case error: output.colour = "blue": unknown key'),
-    ("negative size", GOOD.replace("[1.0, 0.5]", "[-1.0, 0.5]"), [], "case error: domain.size = [-1.0, 0.5]: each must be > 0"),
-    ("unparsable expression", GOOD.replace("y < 0.25", "y <"), [], 'case error: water.region = "x < 0.5 and y <": does not parse'),
+    (
+        "negative size",
+        GOOD.replace("[1.0, 0.5]", "[-1.0, 0.5]"),
+        [],
+        "case error: domain.size = [-1.0, 0.5]: each must be > 0",
+    ),
+    (
+        "unparsable expression",
+        GOOD.replace("y < 0.25", "y <"),
+        [],
+        'case error: water.region = "x < 0.5 and y <": does not parse',
+    ),
     ("unsafe expression", GOOD.replace("y < 0.25", "__import__('os')"), [], "case error: water.region = "),
-    ("gauge outside", GOOD.replace("[0.25]", "[1.5]"), [], "case error: output.gauges = [1.5]: each must be within the domain"),
-    ("non-convex polygon", GOOD + "[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]\n", [], "case error: obstacle.0.vertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]: must be a convex polygon"),
+    (
+        "gauge outside",
+        GOOD.replace("[0.25]", "[1.5]"),
+        [],
+        "case error: output.gauges = [1.5]: each must be within the domain",
+    ),
+    (
+        "non-convex polygon",
+        GOOD + "[[obstacle]]\nshape = 'polygon'\nvertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]\n",
+        [],
+        "case error: obstacle.0.vertices = [[0, 0], [1, 0], [0.5, 0.1], [0.5, 0.5]]: must be a convex polygon",
+    ),
     ("bad --set syntax", GOOD, ["--set", "time.end"], 'case error: --set = "time.end": expected key.path=value'),
     ("unknown --set key", GOOD, ["--set", "time.finish=1"], "case error: time.finish = 1: unknown key"),
-    ("bad --set value", GOOD, ["--set", "domain.cells=[64,-1]"], "case error: domain.cells = [64, -1]: each must be ≥ 4"),
+    (
+        "bad --set value",
+        GOOD,
+        ["--set", "domain.cells=[64,-1]"],
+        "case error: domain.cells = [64, -1]: each must be ≥ 4",
+    ),
     ("toml syntax", GOOD + "end = = 1\n", [], "case error: case.toml: line 12, column 7: invalid TOML"),
-    ("unknown scheme", GOOD, ["--set", "solver.scheme=lbm"],
-     "case error: solver.scheme = \"lbm\": must be one of 'augmented-lagrangian' or 'projection'"),
-    ("movie without fields", GOOD, ["--set", "output.movie=true", "--set", "output.fields=false"],
-     "case error: output.movie = true: needs output.fields = true"),
+    (
+        "unknown scheme",
+        GOOD,
+        ["--set", "solver.scheme=lbm"],
+        "case error: solver.scheme = \"lbm\": must be one of 'augmented-lagrangian' or 'projection'",
+    ),
+    (
+        "movie without fields",
+        GOOD,
+        ["--set", "output.movie=true", "--set", "output.fields=false"],
+        "case error: output.movie = true: needs output.fields = true",
+    ),
 ]
 
 
 @pytest.mark.parametrize("label, text, extra, expected", BAD_CASES, ids=[case[0] for case in BAD_CASES])
-def test_bad_case_is_one_line_exit_2_and_writes_nothing(capsys, case_file, tmp_path, no_simulation, label, text, extra, expected):
+def test_bad_case_is_one_line_exit_2_and_writes_nothing(
+    capsys, case_file, tmp_path, no_simulation, label, text, extra, expected
+):
     out = tmp_path / "out"
     code, stdout, stderr = run_cli(capsys, "run", case_file(text), "--out", str(out), *extra)
     assert code == cli.EXIT_BAD_INPUT

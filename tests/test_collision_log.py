@@ -1,5 +1,6 @@
 """The impact log (bodies/collision/log.py): rows wait for their drives, drain in detection
 order, and survive a checkpoint exactly."""
+
 from __future__ import annotations
 
 import numpy as np

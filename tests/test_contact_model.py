@@ -13,6 +13,7 @@ hundred terms (≈1e-15 relative), so 1e-10 (the issue's bound) has five orders 
 post-collision velocities against the closed form of two-disc-collision.md are O(1) numbers
 from the same formulas, 1e-12.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -178,8 +179,9 @@ def test_face_forces_integrate_to_the_momentum_change_on_the_body_cells_only():
     for k in range(2):
         only = np.zeros_like(linear)
         only[k] = linear[k]
-        gu, gv, force, _ = face_forces(case.grid(), solid.footprints, solid_centres(solid, ensemble, V_before), only,
-                                       np.zeros(2))
+        gu, gv, force, _ = face_forces(
+            case.grid(), solid.footprints, solid_centres(solid, ensemble, V_before), only, np.zeros(2)
+        )
         np.testing.assert_allclose([gu.sum() * dv, gv.sum() * dv], expected[k], rtol=1e-10)
         touched = np.zeros((case.grid().nx, case.grid().ny), bool)
         fp = solid.footprints[k]
@@ -200,8 +202,9 @@ def solid_centres(solid, ensemble, V_before):
     return ensemble.state.X - ensemble.state.V * DT
 
 
-@pytest.mark.parametrize("response, steps, converged", [(1.0, 1, True), (0.7, 4, True), (0.85, 3, True),
-                                                        (0.1, 10, False)])
+@pytest.mark.parametrize(
+    "response, steps, converged", [(1.0, 1, True), (0.7, 4, True), (0.85, 3, True), (0.1, 10, False)]
+)
 def test_drives_stop_within_one_percent_or_after_ten_steps(response, steps, converged):
     # error after s forced steps = (1 - f)^s of the change: the first s with (1 - f)^s <= 0.01
     case, ensemble, model = two_discs(0.05, e=0.5)
@@ -215,8 +218,23 @@ def test_drives_stop_within_one_percent_or_after_ten_steps(response, steps, conv
 
 
 def test_log_rows_follow_the_collisions_csv_contract():
-    assert COLLISION_COLUMNS == ("t", "id_a", "id_b", "nx", "ny", "ua", "va", "ub", "vb",
-                                 "ua_plus", "va_plus", "ub_plus", "vb_plus", "steps", "t_detect")
+    assert COLLISION_COLUMNS == (
+        "t",
+        "id_a",
+        "id_b",
+        "nx",
+        "ny",
+        "ua",
+        "va",
+        "ub",
+        "vb",
+        "ua_plus",
+        "va_plus",
+        "ub_plus",
+        "vb_plus",
+        "steps",
+        "t_detect",
+    )
     case, ensemble, model = two_discs(0.11, e=0.5)
     run(model, ensemble, 200, response=0.7)
     assert model.log.drain() == model.log[:1] and model.log.drain() == []  # each row once, when final
@@ -228,8 +246,9 @@ def test_log_rows_follow_the_collisions_csv_contract():
     before = np.array([values["ua"], values["va"], values["ub"], values["vb"]])
     after = np.array([values["ua_plus"], values["va_plus"], values["ub_plus"], values["vb_plus"]])
     mass = ensemble.state.mass
-    np.testing.assert_allclose(mass[0] * after[:2] + mass[1] * after[2:], mass[0] * before[:2] + mass[1] * before[2:],
-                               atol=1e-12 * mass[0])
+    np.testing.assert_allclose(
+        mass[0] * after[:2] + mass[1] * after[2:], mass[0] * before[:2] + mass[1] * before[2:], atol=1e-12 * mass[0]
+    )
 
 
 @pytest.mark.parametrize("zone, margin", [(2, 0.0), (12, 0.12)])
@@ -456,7 +475,7 @@ def test_disc_bounces_on_the_floor_with_the_restitution_ratio(tmp_path):
 def test_oblique_bounce_keeps_the_restitution_ratio_and_the_horizontal_speed(tmp_path):
     """The same disc thrown at 0.9 m/s across a 1 m box: frictionless impacts leave the
     horizontal speed alone and the vertical ratio is e. Air changes either by O(rho_a/rho_s)
-    = 5e-4, so both are held to 2 % (docs/measurements/collisions.md has the measured values)."""
+    = 5e-4, so both are held to 2 % (docs/measurements.md has the measured values)."""
     floor = floor_impacts(tmp_path, width=1.0, nx=64, x=0.15, u=0.9)
     assert abs(floor["va"][1] / floor["va"][0] / 0.8 - 1.0) <= 0.02, floor["va"][:2]
     assert abs(floor["ua"][1] / 0.9 - 1.0) <= 0.02, floor["ua"][:2]

@@ -1,11 +1,12 @@
 """Convection: order of the upwind and limited terms, the deferred correction against a face-by-face reference."""
+
 import numpy as np
 import pytest
-from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
 
 from blockwave.flow.convection import ConvectionCorrection, convection_correction
 from blockwave.flow.momentum_matrix import MomentumOperator
 from blockwave.grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Boundary, Grid
+from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
 
 
 def _convective_term(grid, boundary, x, limiter):
@@ -13,8 +14,16 @@ def _convective_term(grid, boundary, x, limiter):
     nx, ny = grid.nx, grid.ny
     ones_u, ones_v = np.ones((nx + 1, ny)), np.ones((nx, ny + 1))
     operator = MomentumOperator(grid, boundary)
-    matrix, const = operator.assemble(boundary, *grid.unpack(x), ones_u, ones_v, np.zeros((nx, ny)),
-                                      np.zeros((nx + 1, ny + 1)), np.zeros((nx, ny)), 1e300)
+    matrix, const = operator.assemble(
+        boundary,
+        *grid.unpack(x),
+        ones_u,
+        ones_v,
+        np.zeros((nx, ny)),
+        np.zeros((nx + 1, ny + 1)),
+        np.zeros((nx, ny)),
+        1e300,
+    )
     return matrix @ x - const - convection_correction(grid, boundary, x, x, ones_u, ones_v, limiter)
 
 
@@ -38,8 +47,9 @@ def test_convection_order(limiter, least_order):
         exact_u = (u_u * 0.3 + v_u * 0.15) * np.cos(xu + 0.5 * yu)
         exact_v = (u_v * 0.15 - v_v * 0.3) * np.cos(0.5 * xv - yv)
         inner = slice(n // 8, -n // 8)
-        errors.append(np.sqrt(np.mean((conv_u - exact_u)[inner, inner] ** 2)
-                              + np.mean((conv_v - exact_v)[inner, inner] ** 2)))
+        errors.append(
+            np.sqrt(np.mean((conv_u - exact_u)[inner, inner] ** 2) + np.mean((conv_v - exact_v)[inner, inner] ** 2))
+        )
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(orders >= least_order), (errors, orders)
 
@@ -62,23 +72,23 @@ def reference_correction(grid, boundary, x_n, x, rho_u, rho_v, limiter):
     U, V = padded_reference(grid, boundary, x)
     Un, Vn = padded_reference(grid, boundary, x_n)
     # u-CVs: x-faces at the cell centres (between u(i) and u(i + 1)), y-faces at the corners
-    w = 0.5 * (Un[G:G + nx, G:-G] + Un[G + 1:G + nx + 1, G:-G])
+    w = 0.5 * (Un[G : G + nx, G:-G] + Un[G + 1 : G + nx + 1, G:-G])
     rho = np.where(w >= 0, rho_u[:-1], rho_u[1:])
-    fx = w * rho * _limited_difference(*(U[G + s:G + nx + s, G:-G] for s in (-1, 0, 1, 2)), w, limiter)
-    w = 0.5 * (Vn[G - 1:G + nx, G:-G] + Vn[G:G + nx + 1, G:-G])
+    fx = w * rho * _limited_difference(*(U[G + s : G + nx + s, G:-G] for s in (-1, 0, 1, 2)), w, limiter)
+    w = 0.5 * (Vn[G - 1 : G + nx, G:-G] + Vn[G : G + nx + 1, G:-G])
     padded_rho = np.pad(rho_u, ((0, 0), (1, 1)), mode="edge")
     rho = np.where(w >= 0, padded_rho[:, :-1], padded_rho[:, 1:])
-    fy = w * rho * _limited_difference(*(U[G:-G, G + s:G + ny + 1 + s] for s in (-2, -1, 0, 1)), w, limiter)
+    fy = w * rho * _limited_difference(*(U[G:-G, G + s : G + ny + 1 + s] for s in (-2, -1, 0, 1)), w, limiter)
     c_u = np.pad(fx, ((0, 1), (0, 0))) - np.pad(fx, ((1, 0), (0, 0)))
     c_u = c_u / cv_lengths(nx, dx)[:, None] + np.diff(fy, axis=1) / dy
     # v-CVs: x-faces at the corners, y-faces at the cell centres (between v(j) and v(j + 1))
-    w = 0.5 * (Un[G:-G, G - 1:G + ny] + Un[G:-G, G:G + ny + 1])
+    w = 0.5 * (Un[G:-G, G - 1 : G + ny] + Un[G:-G, G : G + ny + 1])
     padded_rho = np.pad(rho_v, ((1, 1), (0, 0)), mode="edge")
     rho = np.where(w >= 0, padded_rho[:-1], padded_rho[1:])
-    fx = w * rho * _limited_difference(*(V[G + s:G + nx + 1 + s, G:-G] for s in (-2, -1, 0, 1)), w, limiter)
-    w = 0.5 * (Vn[G:-G, G:G + ny] + Vn[G:-G, G + 1:G + ny + 1])
+    fx = w * rho * _limited_difference(*(V[G + s : G + nx + 1 + s, G:-G] for s in (-2, -1, 0, 1)), w, limiter)
+    w = 0.5 * (Vn[G:-G, G : G + ny] + Vn[G:-G, G + 1 : G + ny + 1])
     rho = np.where(w >= 0, rho_v[:, :-1], rho_v[:, 1:])
-    fy = w * rho * _limited_difference(*(V[G:-G, G + s:G + ny + s] for s in (-1, 0, 1, 2)), w, limiter)
+    fy = w * rho * _limited_difference(*(V[G:-G, G + s : G + ny + s] for s in (-1, 0, 1, 2)), w, limiter)
     c_v = np.pad(fy, ((0, 0), (0, 1))) - np.pad(fy, ((0, 0), (1, 0)))
     c_v = np.diff(fx, axis=0) / dx + c_v / cv_lengths(ny, dy)[None, :]
     for side, face in ((LEFT, 0), (RIGHT, -1)):
@@ -103,6 +113,7 @@ def test_deferred_correction_equals_face_by_face_reference(kinds, limiter):
         expected = reference_correction(grid, boundary, x_n, x, f["rho_u"], f["rho_v"], limiter)
         assert np.abs(expected).max() > 0
         np.testing.assert_allclose(correction(x), expected, atol=1e-12 * np.abs(expected).max(), rtol=0)
-        np.testing.assert_array_equal(convection_correction(grid, boundary, x_n, x, f["rho_u"], f["rho_v"], limiter),
-                                      correction(x))
+        np.testing.assert_array_equal(
+            convection_correction(grid, boundary, x_n, x, f["rho_u"], f["rho_v"], limiter), correction(x)
+        )
     assert not np.any(ConvectionCorrection(grid, boundary, x_n, f["rho_u"], f["rho_v"], "upwind")(x_n))

@@ -9,12 +9,18 @@ Tolerances:
   2000 random discs and rotated polygons. Any real deformation of interest is ≥ 1e-6.
 * Linear (shear, strain) fields are differenced exactly up to the same round-off: 1e-10.
 """
+
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
+from blockwave.bodies.deformation import deformation, strain_rate_norm
+from blockwave.bodies.footprint import rigid_motion
+from blockwave.bodies.rasterise import solid_fraction
+from blockwave.bodies.shapes import Disc
 from test_footprint import (
     EXAMPLES,
     GRID,
@@ -24,11 +30,6 @@ from test_footprint import (
     spins,
     velocities,
 )
-
-from blockwave.bodies.deformation import deformation, strain_rate_norm
-from blockwave.bodies.footprint import rigid_motion
-from blockwave.bodies.rasterise import solid_fraction
-from blockwave.bodies.shapes import Disc
 
 STRAIN_RTOL = 1e-12
 LINEAR_RTOL = 1e-10

@@ -1,4 +1,5 @@
 """Divergence, pressure gradient and hydrostatic pressure: adjointness, open sides, still water."""
+
 import numpy as np
 import pytest
 
@@ -44,4 +45,3 @@ def test_hydrostatic_pressure_balances_gravity_on_every_face(top):
     faces = slice(1, None) if top == OPEN else slice(1, -1)
     np.testing.assert_allclose(gv[:, faces], rho_v[:, faces] * -9.81, rtol=1e-12, atol=1e-10)
     assert np.abs(gu).max() == 0.0
-

@@ -1,4 +1,5 @@
 """The energy budget (blockwave.output.energy) against analytic values."""
+
 from __future__ import annotations
 
 import json

@@ -1,4 +1,5 @@
 """Penalised bodies in the time loop: rest, free fall, water entry."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -40,8 +41,9 @@ def test_neutrally_buoyant_disc_stays_and_feels_its_buoyancy(tmp_path):
     """A disc of water's density in water: drift < 1 % of R over 2 s (the issue's bound),
     and the hydrodynamic force equals Archimedes' ρ_w g π R² to 1e-6 (the flow is at rest
     to round-off, so the momentum balance reduces to the buoyancy, exactly)."""
-    _, _, log = run(tmp_path, top="no-slip", water='[water]\nregion = "y < 1"', end=2.0, dt_max=0.01,
-                    y=0.25, density=1000.0)
+    _, _, log = run(
+        tmp_path, top="no-slip", water='[water]\nregion = "y < 1"', end=2.0, dt_max=0.01, y=0.25, density=1000.0
+    )
     drift = np.hypot(log["x"] - 0.25, log["y"] - 0.25).max()
     assert drift < 0.01 * 0.05
     buoyancy = 1000.0 * 9.81 * np.pi * 0.05**2
@@ -108,8 +110,9 @@ def test_thrown_disc_keeps_its_horizontal_speed_in_air(tmp_path):
 def test_water_volume_is_conserved_through_a_water_entry(tmp_path):
     """A disc dropped into a tank: the water it displaces is moved, never destroyed;
     volume conserved to the issue's 1e-8 relative (measured ~1e-13)."""
-    simulation, summary, log = run(tmp_path, top="open", water='[water]\nregion = "y < 0.2"', end=0.35,
-                                   dt_max=0.002, y=0.37, density=1500.0)
+    simulation, summary, log = run(
+        tmp_path, top="open", water='[water]\nregion = "y < 0.2"', end=0.35, dt_max=0.002, y=0.37, density=1500.0
+    )
     assert log["y"][-1] < 0.2  # it did enter the water
     assert abs(summary["water_volume_error"]) <= 1e-8
     assert np.all(simulation.state.water <= 1.0 - simulation.solid.fraction + 1e-12)
@@ -158,8 +161,10 @@ def rigid_fit(grid, state, solid_cells, centre):
 
 @pytest.mark.parametrize(
     "shape",
-    ['shape = "disc"\nradius = 0.12\ncenter = [0.5, 0.5]',
-     'shape = "polygon"\nvertices = [[0.38, 0.42], [0.62, 0.42], [0.62, 0.58], [0.38, 0.58]]\nangle = 0.3'],
+    [
+        'shape = "disc"\nradius = 0.12\ncenter = [0.5, 0.5]',
+        'shape = "polygon"\nvertices = [[0.38, 0.42], [0.62, 0.42], [0.62, 0.58], [0.38, 0.58]]\nangle = 0.3',
+    ],
 )
 def test_penalised_body_moves_rigidly(shape):
     """A body launched with translation and spin in quiescent water (8 steps).
@@ -197,6 +202,11 @@ def test_solids_without_bodies_are_rasterised_once():
     assert solid is still.solid and still.ensemble.rasterise() is solid
     np.testing.assert_array_equal(solid.room, 1.0 - solid.fraction)
     assert solid.ident.max() == 1 and solid.obstacle.max() > 0.5
-    moving = Simulation(Case.load("disc-water-entry", ["domain.cells=[16,16]", "output.fields=false",
-                                                       "output.frames=false", "output.movie=false"]), quiet=True)
+    moving = Simulation(
+        Case.load(
+            "disc-water-entry",
+            ["domain.cells=[16,16]", "output.fields=false", "output.frames=false", "output.movie=false"],
+        ),
+        quiet=True,
+    )
     assert moving.ensemble.rasterise() is not moving.ensemble.rasterise()

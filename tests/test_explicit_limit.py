@@ -1,13 +1,14 @@
 """The explicit predictor's time-step bound: the viscous decay it resolves, the instability beyond it."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_state import step_inputs
 
 from blockwave.flow.explicit_limit import explicit_time_step
 from blockwave.flow.projection import projection_step
 from blockwave.grid import FREE_SLIP, Boundary, Grid
+from test_state import step_inputs
 
 
 def taylor_green_decay(dt_factor: float, steps: int) -> float:
@@ -45,4 +46,3 @@ def test_viscous_decay_rate_and_the_explicit_bound():
     assert rate == pytest.approx(4 * np.pi**2, rel=0.02)
     unstable, _ = taylor_green_decay(4.0, 200)
     assert not unstable < 1.0
-

@@ -1,4 +1,5 @@
 """The safe expression language: accepted grammar, refusals, vectorised values."""
+
 import math
 
 import numpy as np
@@ -104,7 +105,9 @@ def test_non_string_is_refused():
 # --------------------------------------------------------------- property test
 def leaves():
     numbers = st.floats(0.1, 10.0).map(lambda c: (repr(c), lambda x, y, c=c: np.full_like(x, c)))
-    names = st.sampled_from([("x", lambda x, y: x), ("y", lambda x, y: y), ("pi", lambda x, y: np.full_like(x, math.pi))])
+    names = st.sampled_from(
+        [("x", lambda x, y: x), ("y", lambda x, y: y), ("pi", lambda x, y: np.full_like(x, math.pi))]
+    )
     return numbers | names
 
 

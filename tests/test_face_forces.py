@@ -4,6 +4,7 @@ Tolerances: the face sums against the cells' sums differ by round-off of sums of
 hundred terms (≈1e-15 relative), so 1e-10 has five orders of margin; the cells' torque
 against the disc's inertia differs by the O(h²) error of the cells' lever arms.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -9,6 +9,7 @@ normal-equation sums add ~ eps relative per term and the 3 x 3 solve is well con
 rotated polygons, both methods: 3.1e-15. 1e-12 leaves a margin of 300 and fails on any
 O(h²) discretisation error (~1e-3 .. 1e-5 at these resolutions).
 """
+
 import math
 
 import numpy as np
@@ -79,8 +80,15 @@ def test_rigid_field_recovered_exactly_for_discs(X, radius, U, omega, method):
 
 
 @EXAMPLES
-@given(centres, st.sampled_from(["triangle", "rectangle", "pentagon"]), st.floats(0.05, 0.3),
-       st.floats(0.0, 2.0 * math.pi), velocities, spins, methods)
+@given(
+    centres,
+    st.sampled_from(["triangle", "rectangle", "pentagon"]),
+    st.floats(0.05, 0.3),
+    st.floats(0.0, 2.0 * math.pi),
+    velocities,
+    spins,
+    methods,
+)
 def test_rigid_field_recovered_exactly_for_rotated_polygons(X, kind, size, angle, U, omega, method):
     check_rigid(polygon(kind, size), X, angle, U, omega, method)
 
@@ -131,7 +139,6 @@ def test_unknown_method_is_rejected():
         rigid_motion(GRID, u, v, [fp], [(0.5, 0.5)], method="nodes")
 
 
-
 def test_rigid_fit_conserves_momentum_and_keeps_rigid_fields():
     """The rigid replacement over a disc's faces conserves sum(rho u), sum(rho v) and
     sum(rho r x u) of those faces to round-off, and returns a rigid field unchanged."""
@@ -147,8 +154,9 @@ def test_rigid_fit_conserves_momentum_and_keeps_rigid_fields():
 
     def moments(a, b):
         ru, rv = rho_u * a, rho_v * b
-        return np.array([ru[on_u].sum(), rv[on_v].sum(),
-                         ((xv - 0.5) * rv)[on_v].sum() - ((yu - 0.45) * ru)[on_u].sum()])
+        return np.array(
+            [ru[on_u].sum(), rv[on_v].sum(), ((xv - 0.5) * rv)[on_v].sum() - ((yu - 0.45) * ru)[on_u].sum()]
+        )
 
     before = moments(u, v)
     motion = rigid_face_fit(u, v, rho_u, rho_v, on_u, on_v, 0, 0, grid.dx, grid.dy, 0.5, 0.45)
@@ -169,7 +177,11 @@ def test_face_fractions_are_means_and_take_the_cell_on_the_domain_edge():
 def test_footprint_windows_index_its_cells_and_faces():
     fp = solid_fraction(Disc(0.1), (0.4, 0.5), 0.0, GRID)
     ni, nj = fp.values.shape
-    cells, u_faces, v_faces = np.zeros((GRID.nx, GRID.ny)), np.zeros((GRID.nx + 1, GRID.ny)), np.zeros((GRID.nx, GRID.ny + 1))
+    cells, u_faces, v_faces = (
+        np.zeros((GRID.nx, GRID.ny)),
+        np.zeros((GRID.nx + 1, GRID.ny)),
+        np.zeros((GRID.nx, GRID.ny + 1)),
+    )
     assert cells[fp.window].shape == (ni, nj)
     assert u_faces[fp.u_faces].shape == (ni + 1, nj) and v_faces[fp.v_faces].shape == (ni, nj + 1)
     chi_u, chi_v = face_fractions(np.pad(fp.values, ((fp.i0, GRID.nx - fp.i0 - ni), (fp.j0, GRID.ny - fp.j0 - nj))))

@@ -4,6 +4,7 @@ A body is modelled without fluid by its response to the force: each step its vel
 moves a fraction ``f`` of the way the force asks, ``V += f b dt / rho_s`` (f = 1: a free
 rigid body; f < 1: fluid and penalty drag taking part of the push).
 """
+
 import numpy as np
 import pytest
 

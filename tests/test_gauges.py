@@ -4,6 +4,7 @@ Tolerances: the answers are exact in real arithmetic; the only error is the
 round-off of summing ny fractions times dy (a few ulp of heights of order 0.1 m),
 so 1e-12 m is far above round-off and far below any discretisation effect.
 """
+
 import numpy as np
 import pytest
 

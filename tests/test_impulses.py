@@ -5,6 +5,7 @@ Tolerances: the closed forms and the solvers differ only by round-off on O(1) nu
 (a few 1e-16), so 1e-12 leaves four orders of margin and still fails on any error in a
 formula; sums of momenta are compared relative to sum(m |V|), the size of their terms.
 """
+
 import numpy as np
 import pytest
 from hypothesis import given, settings

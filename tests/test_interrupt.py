@@ -1,4 +1,5 @@
 """Stop signals: recorded, not raised, while the block runs; the old handlers come back."""
+
 import os
 import signal
 

@@ -1,11 +1,12 @@
 """Augmented-Lagrangian step: incompressibility, still water, order in time, convection."""
+
 import numpy as np
 import pytest
-from test_state import step_inputs
 
 from blockwave.flow.differential import divergence, hydrostatic_pressure
 from blockwave.flow.lagrangian import ALSettings, al_step, augmentation_parameter
 from blockwave.grid import FREE_SLIP, INFLOW, NO_SLIP, OPEN, Boundary, Grid
+from test_state import step_inputs
 
 AIR, WATER = (1.2, 1.8e-5), (1000.0, 1.0e-3)
 
@@ -52,8 +53,11 @@ def _perturbed_tank():
     xu, yu = grid.u_points()
     u = 0.1 * np.sin(20 * xu) * np.sin(10 * yu)  # not divergence-free: the AL must fix it
     p = hydrostatic_pressure(grid, boundary, rho_v, -9.81)
-    return grid, boundary, *step_inputs(u, np.zeros_like(rho_v), p, rho_u, rho_v, mu_c, mu_k, np.zeros_like(rho_u),
-                                        rho_v * -9.81)
+    return (
+        grid,
+        boundary,
+        *step_inputs(u, np.zeros_like(rho_v), p, rho_u, rho_v, mu_c, mu_k, np.zeros_like(rho_u), rho_v * -9.81),
+    )
 
 
 @pytest.mark.parametrize("factor", [1e3, 1e5, 1e7])
@@ -163,8 +167,13 @@ def _shear_wave_error(limiter):
         boundary = Boundary.walls(grid, (INFLOW, OPEN, OPEN, OPEN))
         boundary.normal[0][:] = 1.0
         boundary.tangential[0][:] = _pulse(-step * dt)
-        result = al_step(grid, boundary, *step_inputs(u, v, p, ones_u, ones_v, mu_c, mu_k, np.zeros_like(u),
-                                                      np.zeros_like(v)), dt, settings)
+        result = al_step(
+            grid,
+            boundary,
+            *step_inputs(u, v, p, ones_u, ones_v, mu_c, mu_k, np.zeros_like(u), np.zeros_like(v)),
+            dt,
+            settings,
+        )
         u, v, p = result.u, result.v, result.p
     return np.sqrt(np.mean((v - _pulse(xv - steps * dt)) ** 2))
 

@@ -1,5 +1,6 @@
 """The package's shape (CONTRIBUTING.md): modules small enough to hold one concept, and
 modules that meet only through public names."""
+
 from __future__ import annotations
 
 import ast

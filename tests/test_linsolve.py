@@ -1,4 +1,5 @@
 """Linear-solver backends on real augmented-Lagrangian momentum matrices (flow/linsolve.py)."""
+
 import importlib.util
 
 import numpy as np
@@ -23,8 +24,10 @@ def _available(backend: str) -> bool:
     return module is None or importlib.util.find_spec(module) is not None
 
 
-AVAILABLE = [pytest.param(b, marks=pytest.mark.skipif(not _available(b), reason=f"{NEEDS.get(b)} not installed"))
-             for b in BACKENDS]
+AVAILABLE = [
+    pytest.param(b, marks=pytest.mark.skipif(not _available(b), reason=f"{NEEDS.get(b)} not installed"))
+    for b in BACKENDS
+]
 
 
 class Recorder:
@@ -48,8 +51,11 @@ class Recorder:
 
 
 def _dam_break(backend: str) -> Simulation:
-    return Simulation(Case.load("dam-break", ["domain.cells=[24,24]", "output.fields=false", f"solver.linear='{backend}'"]),
-                      out_dir=None, quiet=True)
+    return Simulation(
+        Case.load("dam-break", ["domain.cells=[24,24]", "output.fields=false", f"solver.linear='{backend}'"]),
+        out_dir=None,
+        quiet=True,
+    )
 
 
 def _run(backend: str) -> tuple[Simulation, list[int]]:

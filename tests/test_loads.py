@@ -4,12 +4,13 @@
 Sums of exact fractions (areas, forces of uniform densities): 1e-12 relative, as in
 tests/test_rasterise.py.
 """
+
 import numpy as np
 import pytest
-from test_footprint import GRID, polygon
 
 from blockwave.bodies.loads import integrate_over_bodies, momentum_balance_force
 from blockwave.bodies.rasterise import solid_fraction
+from test_footprint import GRID, polygon
 
 AREA_RTOL = 1e-12
 

@@ -1,4 +1,5 @@
 """Mixing rules: volume-weighted blends and their staggered means."""
+
 import numpy as np
 
 from blockwave.case import Case
@@ -76,7 +77,7 @@ def _touching(mask):
     out = np.zeros_like(mask)
     for a in range(3):
         for b in range(3):
-            out |= padded[a:a + mask.shape[0], b:b + mask.shape[1]]
+            out |= padded[a : a + mask.shape[0], b : b + mask.shape[1]]
     return out
 
 
@@ -116,4 +117,6 @@ def test_corner_viscosity_of_four_fluid_cells_is_the_rule_at_every_corner():
     expected = [[corner_value(cell, rigid, i, j) for j in range(8)] for i in range(10)]
     np.testing.assert_array_equal(corners, np.array(expected))
     fluid = corner_viscosity(cell, np.zeros_like(rigid))
-    np.testing.assert_array_equal(fluid[1:-1, 1:-1], (cell[:-1, :-1] + cell[:-1, 1:] + cell[1:, :-1] + cell[1:, 1:]) / 4)
+    np.testing.assert_array_equal(
+        fluid[1:-1, 1:-1], (cell[:-1, :-1] + cell[:-1, 1:] + cell[1:, :-1] + cell[1:, 1:]) / 4
+    )

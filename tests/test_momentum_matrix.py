@@ -1,13 +1,14 @@
 """The momentum matrix: assembly against a matrix-free reference, fixed pattern, second order."""
+
 import numpy as np
 import pytest
-from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
-from test_state import step_inputs
 
 from blockwave.flow.differential import divergence
 from blockwave.flow.lagrangian import ALSettings, al_step
 from blockwave.flow.momentum_matrix import MomentumOperator
 from blockwave.grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Boundary, Grid
+from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
+from test_state import step_inputs
 
 # --------------------------------------------------------------------------- reference operator
 # An independent, matrix-free NumPy version of A x: ghost-padded arrays and flux
@@ -24,21 +25,25 @@ def reference_operator(grid, boundary, x_n, x, rho_u, rho_v, mu_c, mu_k, r, dt):
     # stresses
     sxx = np.pad(2 * mu_c * np.diff(u, axis=0) / dx, ((1, 1), (0, 0)))
     syy = np.pad(2 * mu_c * np.diff(v, axis=1) / dy, ((0, 0), (1, 1)))
-    Uc, Vc = U[G:-G, G - 1:-G + 1], V[G - 1:-G + 1, G:-G]  # one ghost layer across sides
+    Uc, Vc = U[G:-G, G - 1 : -G + 1], V[G - 1 : -G + 1, G:-G]  # one ghost layer across sides
     tau = mu_k * (np.diff(Uc, axis=1) / dy + np.diff(Vc, axis=0) / dx)
     q = np.pad(r * divergence(grid, u, v), 1)
     a_u = -np.diff(sxx, axis=0) / lx - np.diff(tau, axis=1) / dy - np.diff(q[:, 1:-1], axis=0) / lx
     a_v = -np.diff(syy, axis=1) / ly - np.diff(tau, axis=0) / dx - np.diff(q[1:-1, :], axis=1) / ly
     # upwind convection: faces of the u-CVs are cell centres (x) and corners (y); each
     # face's mass flux carries the density of the CV upwind of it (zero-gradient ghosts)
-    un_c = np.pad(0.5 * (Un[G:-G - 1, G:-G] + Un[G + 1:-G, G:-G]), ((1, 1), (0, 0)))
-    vn_k = 0.5 * (Vn[G - 1:-G, G:-G] + Vn[G:-G + 1, G:-G])  # (nx+1, ny+1)
-    a_u += (_upwind(un_c, U[G - 1:-G + 1, G:-G], np.pad(rho_u, ((1, 1), (0, 0)), mode="edge"), axis=0) / lx
-            + _upwind(vn_k, U[G:-G, G - 1:-G + 1], np.pad(rho_u, ((0, 0), (1, 1)), mode="edge"), axis=1) / dy)
-    vn_c = np.pad(0.5 * (Vn[G:-G, G:-G - 1] + Vn[G:-G, G + 1:-G]), ((0, 0), (1, 1)))
-    un_k = 0.5 * (Un[G:-G, G - 1:-G] + Un[G:-G, G:-G + 1])  # (nx+1, ny+1)
-    a_v += (_upwind(un_k, V[G - 1:-G + 1, G:-G], np.pad(rho_v, ((1, 1), (0, 0)), mode="edge"), axis=0) / dx
-            + _upwind(vn_c, V[G:-G, G - 1:-G + 1], np.pad(rho_v, ((0, 0), (1, 1)), mode="edge"), axis=1) / ly)
+    un_c = np.pad(0.5 * (Un[G : -G - 1, G:-G] + Un[G + 1 : -G, G:-G]), ((1, 1), (0, 0)))
+    vn_k = 0.5 * (Vn[G - 1 : -G, G:-G] + Vn[G : -G + 1, G:-G])  # (nx+1, ny+1)
+    a_u += (
+        _upwind(un_c, U[G - 1 : -G + 1, G:-G], np.pad(rho_u, ((1, 1), (0, 0)), mode="edge"), axis=0) / lx
+        + _upwind(vn_k, U[G:-G, G - 1 : -G + 1], np.pad(rho_u, ((0, 0), (1, 1)), mode="edge"), axis=1) / dy
+    )
+    vn_c = np.pad(0.5 * (Vn[G:-G, G : -G - 1] + Vn[G:-G, G + 1 : -G]), ((0, 0), (1, 1)))
+    un_k = 0.5 * (Un[G:-G, G - 1 : -G] + Un[G:-G, G : -G + 1])  # (nx+1, ny+1)
+    a_v += (
+        _upwind(un_k, V[G - 1 : -G + 1, G:-G], np.pad(rho_v, ((1, 1), (0, 0)), mode="edge"), axis=0) / dx
+        + _upwind(vn_c, V[G:-G, G - 1 : -G + 1], np.pad(rho_v, ((0, 0), (1, 1)), mode="edge"), axis=1) / ly
+    )
     a_u += rho_u * u / dt
     a_v += rho_v * v / dt
     xu, xv = grid.unpack(x)
@@ -65,7 +70,6 @@ def _upwind(flux, values, density, axis):
     return np.moveaxis(flux[1:] * east - flux[:-1] * west, 0, axis)
 
 
-
 @pytest.mark.parametrize("kinds", KIND_SETS)
 def test_assembled_matrix_equals_matrix_free_reference(kinds):
     """Every column A e_j and the boundary constant match the NumPy reference.
@@ -76,8 +80,9 @@ def test_assembled_matrix_equals_matrix_free_reference(kinds):
     grid = Grid(5, 4, 1.0, 0.8)
     boundary, f, x_n = random_problem(rng, grid, kinds)
     operator = MomentumOperator(grid, boundary)
-    matrix, const = operator.assemble(boundary, *grid.unpack(x_n), f["rho_u"], f["rho_v"], f["mu_c"], f["mu_k"],
-                                      f["r"], f["dt"])
+    matrix, const = operator.assemble(
+        boundary, *grid.unpack(x_n), f["rho_u"], f["rho_v"], f["mu_c"], f["mu_k"], f["r"], f["dt"]
+    )
     n = x_n.size
     assert np.diff(matrix.indptr).max() <= 9  # 5 of the own component + 4 of the other
     dense = matrix.toarray()
@@ -108,8 +113,12 @@ PI = np.pi
 
 
 def _s(t, order):
-    return [np.sin(PI * t) ** 2, PI * np.sin(2 * PI * t), 2 * PI**2 * np.cos(2 * PI * t),
-            -4 * PI**3 * np.sin(2 * PI * t)][order]
+    return [
+        np.sin(PI * t) ** 2,
+        PI * np.sin(2 * PI * t),
+        2 * PI**2 * np.cos(2 * PI * t),
+        -4 * PI**3 * np.sin(2 * PI * t),
+    ][order]
 
 
 def _velocity(x, y):
@@ -141,9 +150,23 @@ def _stokes_error(n):
     xk, yk = np.meshgrid(grid.xf, grid.yf, indexing="ij")
     force_u, force_v = _stokes_forcing(xu, yu)[0], _stokes_forcing(xv, yv)[1]
     zero_u, zero_v = np.zeros_like(xu), np.zeros_like(xv)
-    result = al_step(grid, boundary, *step_inputs(zero_u, zero_v, np.zeros((n, n)), zero_u, zero_v,
-                                                  _viscosity(*grid.centres()), _viscosity(xk, yk), force_u, force_v),
-                     1.0, ALSettings(tolerance=1e-11))
+    result = al_step(
+        grid,
+        boundary,
+        *step_inputs(
+            zero_u,
+            zero_v,
+            np.zeros((n, n)),
+            zero_u,
+            zero_v,
+            _viscosity(*grid.centres()),
+            _viscosity(xk, yk),
+            force_u,
+            force_v,
+        ),
+        1.0,
+        ALSettings(tolerance=1e-11),
+    )
     assert result.converged
     error = np.concatenate([(result.u - _velocity(xu, yu)[0]).ravel(), (result.v - _velocity(xv, yv)[1]).ravel()])
     return np.sqrt(np.mean(error**2))
@@ -157,4 +180,3 @@ def test_variable_viscosity_stokes_is_second_order():
     errors = [_stokes_error(n) for n in (16, 32, 64)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(orders >= 1.8), (errors, orders)
-

@@ -1,4 +1,5 @@
 """movie.mp4 from field snapshots: an MP4 with one frame per snapshot, small and fast."""
+
 import subprocess
 
 import imageio_ffmpeg
@@ -19,7 +20,11 @@ def test_movie_has_a_frame_per_snapshot(tmp_path):
         writer.write(0.1 * k, {"water": water, "solid": solid})
     path = write_movie(tmp_path / "fields.pvd", grid, tmp_path / "movie.mp4")
     assert path.read_bytes()[4:8] == b"ftyp"
-    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-i", str(path), "-map", "0:v", "-f", "null", "-"],
-                           capture_output=True, text=True, timeout=60)
+    probe = subprocess.run(
+        [imageio_ffmpeg.get_ffmpeg_exe(), "-i", str(path), "-map", "0:v", "-f", "null", "-"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert "frame=    4" in probe.stderr or "frame=4" in probe.stderr.replace(" ", "")
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]

@@ -1,4 +1,5 @@
 """The multigrid pressure solver: exactness, order of accuracy, robustness to density jumps."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -76,7 +77,7 @@ def manufactured_error(n: int) -> float:
     X, Y = grid.centres()
     # -d/dx(beta dphi/dx) - d/dy(beta dphi/dy), analytic
     phi_x = -np.pi * np.sin(np.pi * X) * np.cos(0.5 * np.pi * Y)
-    phi_xx = -np.pi**2 * exact(X, Y)
+    phi_xx = -(np.pi**2) * exact(X, Y)
     phi_yy = -0.25 * np.pi**2 * exact(X, Y)
     f = -(-1.0 / (1.0 + X) ** 2 * phi_x + beta(X) * phi_xx) - beta(X) * phi_yy
     xu, _ = grid.u_points()
@@ -116,8 +117,18 @@ def test_iterations_are_bounded_for_a_1000_to_1_density_field(kinds):
     assert counts[-1] - counts[0] <= 3, counts
 
 
-@pytest.mark.parametrize("nx, ny, lx", [(48, 48, 2.0), (160, 80, 2.0), (175, 175, 1.0), (101, 37, 2.0),
-                                        (440, 82, 2.2 / 0.41), (440, 82, 2.0), (512, 8, 1.0)])
+@pytest.mark.parametrize(
+    "nx, ny, lx",
+    [
+        (48, 48, 2.0),
+        (160, 80, 2.0),
+        (175, 175, 1.0),
+        (101, 37, 2.0),
+        (440, 82, 2.2 / 0.41),
+        (440, 82, 2.0),
+        (512, 8, 1.0),
+    ],
+)
 def test_odd_and_anisotropic_grids_converge(nx, ny, lx):
     """The same field on grids with odd sides (one-cell aggregates), cells up to 2.7:1
     (semi-coarsening) and a 64:1 strip: at most 18 iterations. Measured 11-17 with an open

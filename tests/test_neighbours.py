@@ -1,5 +1,6 @@
 """Candidate pairs (bodies/collision/neighbours.py): the identification-array and distance
 scans against the geometry, walls and obstacles by distance."""
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -60,8 +61,12 @@ def neighbour_configurations(draw):
             centres.append(tuple(c))
             radii.append(r)
     n = len(centres)
-    near = {(i + 1, j + 1) for i in range(n) for j in range(i + 1, n)
-            if np.hypot(*(np.array(centres[i]) - centres[j])) - radii[i] - radii[j] <= NEAR}
+    near = {
+        (i + 1, j + 1)
+        for i in range(n)
+        for j in range(i + 1, n)
+        if np.hypot(*(np.array(centres[i]) - centres[j])) - radii[i] - radii[j] <= NEAR
+    }
     near |= {(i + 1, n + 1) for i in range(n) if OBSTACLE.signed_distance([centres[i]])[0][0] - radii[i] <= NEAR}
     return np.array(centres).reshape(-1, 2), np.array(radii), near
 

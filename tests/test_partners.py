@@ -1,4 +1,5 @@
 """Collision partners (bodies/collision/partners.py): walls from the boundary kinds, convex obstacles."""
+
 import pytest
 
 from blockwave.bodies.collision.partners import Box, Obstacle

@@ -1,4 +1,5 @@
 """The penalty-viscosity controller and its start (blockwave.bodies.penalty)."""
+
 import numpy as np
 import pytest
 

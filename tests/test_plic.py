@@ -1,4 +1,5 @@
 """PLIC reconstruction: area <-> line constant, cut areas, MYC normals, exact lines."""
+
 import math
 
 import numpy as np
@@ -33,15 +34,17 @@ def clipped_area(mx, my, alpha, x0, y0, w, h):
             kept.append((px + t * (qx - px), py + t * (qy - py)))
     if len(kept) < 3:
         return 0.0
-    twice = sum(kept[k][0] * kept[(k + 1) % len(kept)][1] - kept[(k + 1) % len(kept)][0] * kept[k][1]
-                for k in range(len(kept)))
+    twice = sum(
+        kept[k][0] * kept[(k + 1) % len(kept)][1] - kept[(k + 1) % len(kept)][0] * kept[k][1] for k in range(len(kept))
+    )
     return 0.5 * abs(twice)
 
 
 def line_fractions(mx, my, d, nx, ny, dx, dy):
     """Exact cell fractions of the water side {mx x + my y <= d} on an nx x ny grid."""
-    return np.array([[clipped_area(mx, my, d, i * dx, j * dy, dx, dy) / (dx * dy) for j in range(ny)]
-                     for i in range(nx)])
+    return np.array(
+        [[clipped_area(mx, my, d, i * dx, j * dy, dx, dy) / (dx * dy) for j in range(ny)] for i in range(nx)]
+    )
 
 
 angles = st.floats(0.0, 2.0 * math.pi, allow_nan=False)

@@ -22,8 +22,9 @@ def wave_state(grid):
 @pytest.mark.parametrize("with_solid", [False, True])
 def test_frame_is_a_readable_png_of_the_figure_size(tmp_path, with_solid):
     C, u, v, solid = wave_state(GRID)
-    path = write_frame(tmp_path / "frames" / "frame_00000.png", GRID, C, u, v, 0.25,
-                       solid=solid if with_solid else None)
+    path = write_frame(
+        tmp_path / "frames" / "frame_00000.png", GRID, C, u, v, 0.25, solid=solid if with_solid else None
+    )
     assert path.stat().st_size > 10_000  # axes, image, arrows: far above an empty PNG
     image = matplotlib.image.imread(path)
     height_in = FIGURE_WIDTH_IN * GRID.ly / GRID.lx + 1.0

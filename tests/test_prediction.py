@@ -5,6 +5,7 @@ Tolerances: contact times and normals are O(1) numbers from closed forms, equal 
 1e-16; 1e-14 and 1e-12 leave two to four orders of margin and still fail on any error in a
 formula.
 """
+
 import numpy as np
 import pytest
 
@@ -124,8 +125,16 @@ def test_bad_pairs_are_refused():
 
 def _polygon_body(world_vertices, velocity):
     shape, centre = shapes.Polygon.from_world(world_vertices)
-    bodies = RigidBodies(centre[None, :], np.array([velocity], dtype=float), np.zeros(1), np.zeros(1),
-                         np.array([shape.bounding_radius]), np.ones(1), np.ones(1), np.ones(1))
+    bodies = RigidBodies(
+        centre[None, :],
+        np.array([velocity], dtype=float),
+        np.zeros(1),
+        np.zeros(1),
+        np.array([shape.bounding_radius]),
+        np.ones(1),
+        np.ones(1),
+        np.ones(1),
+    )
     return bodies, Outlines([shape])
 
 

@@ -1,10 +1,10 @@
 """The projection's explicit predictor: the implicit operator's terms, mass and momentum moving
 together across density jumps, boundedness up to Courant number one."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_state import step_inputs
 
 from blockwave.flow.convection import convection_correction
 from blockwave.flow.differential import divergence
@@ -12,6 +12,7 @@ from blockwave.flow.momentum_matrix import MomentumOperator
 from blockwave.flow.predictor import predictor
 from blockwave.grid import FREE_SLIP, INFLOW, LEFT, NO_SLIP, OPEN, Boundary, Grid
 from blockwave.materials import x_face_mean, y_face_mean
+from test_state import step_inputs
 
 
 def random_state(grid: Grid, seed: int = 0):
@@ -20,9 +21,12 @@ def random_state(grid: Grid, seed: int = 0):
     rho_c = np.where(rng.random((nx, ny)) < 0.5, 1000.0, 1.2)
     mu_c = rng.uniform(1e-3, 2e-3, (nx, ny))
     return {
-        "u_n": rng.standard_normal((nx + 1, ny)), "v_n": rng.standard_normal((nx, ny + 1)),
-        "rho_u": x_face_mean(rho_c), "rho_v": y_face_mean(rho_c),
-        "mu_c": mu_c, "mu_corner": rng.uniform(1e-3, 2e-3, (nx + 1, ny + 1)),
+        "u_n": rng.standard_normal((nx + 1, ny)),
+        "v_n": rng.standard_normal((nx, ny + 1)),
+        "rho_u": x_face_mean(rho_c),
+        "rho_v": y_face_mean(rho_c),
+        "mu_c": mu_c,
+        "mu_corner": rng.uniform(1e-3, 2e-3, (nx + 1, ny + 1)),
     }
 
 
@@ -57,15 +61,20 @@ def test_explicit_terms_are_the_implicit_operator_applied_to_u_n(limiter):
 
     def measured(step: float) -> np.ndarray:
         u_star, v_star, rho_u_star, rho_v_star = predictor(
-            grid, boundary, *step_inputs(s["u_n"], s["v_n"], p, s["rho_u"], s["rho_v"], s["mu_c"], s["mu_corner"],
-                                         zero_u, zero_v), step, limiter)
+            grid,
+            boundary,
+            *step_inputs(s["u_n"], s["v_n"], p, s["rho_u"], s["rho_v"], s["mu_c"], s["mu_corner"], zero_u, zero_v),
+            step,
+            limiter,
+        )
         np.testing.assert_array_equal(rho_u_star, s["rho_u"])
         np.testing.assert_array_equal(rho_v_star, s["rho_v"])
         np.testing.assert_array_equal(u_star[0], boundary.normal[LEFT])
         return rho * (grid.pack(u_star, v_star) - x_n) / step
 
-    matrix, const = MomentumOperator(grid, boundary).assemble(boundary, s["u_n"], s["v_n"], s["rho_u"], s["rho_v"],
-                                                              s["mu_c"], s["mu_corner"], np.zeros_like(p), dt)
+    matrix, const = MomentumOperator(grid, boundary).assemble(
+        boundary, s["u_n"], s["v_n"], s["rho_u"], s["rho_v"], s["mu_c"], s["mu_corner"], np.zeros_like(p), dt
+    )
     explicit = -(matrix @ x_n - const - rho * x_n / dt)
     explicit += convection_correction(grid, boundary, x_n, x_n, s["rho_u"], s["rho_v"], limiter)
     free = ~MomentumOperator(grid, boundary).dirichlet
@@ -96,15 +105,17 @@ def test_convection_moves_mass_and_momentum_together(limiter):
     dt = 0.2 * grid.dx / max(np.abs(u).max(), np.abs(v).max())
     zero_u, zero_v, p = np.zeros_like(u), np.zeros_like(v), np.zeros((grid.nx, grid.ny))
     u_star, v_star, rho_u_star, rho_v_star = predictor(
-        grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, zero_u, zero_v), dt, limiter)
+        grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, zero_u, zero_v), dt, limiter
+    )
     scale = np.sum(np.abs(rho_u * u)) + np.sum(np.abs(rho_v * v))
     assert np.sum(rho_u_star) == pytest.approx(np.sum(rho_u), rel=1e-12)
     assert np.sum(rho_v_star) == pytest.approx(np.sum(rho_v), rel=1e-12)
     assert abs(np.sum(rho_u_star * u_star) - np.sum(rho_u * u)) <= 1e-12 * scale
     assert abs(np.sum(rho_v_star * v_star) - np.sum(rho_v * v)) <= 1e-12 * scale
     assert rho_u_star.min() >= 1.0 and rho_u_star.max() <= 1000.0  # a convex combination
-    matrix, const = MomentumOperator(grid, boundary).assemble(boundary, u, v, rho_u, rho_v, mu_c, mu_corner,
-                                                              np.zeros_like(p), dt)
+    matrix, const = MomentumOperator(grid, boundary).assemble(
+        boundary, u, v, rho_u, rho_v, mu_c, mu_corner, np.zeros_like(p), dt
+    )
     x_n = grid.pack(u, v)
     advective = -(matrix @ x_n - const - grid.pack(rho_u, rho_v) * x_n / dt)
     advective += convection_correction(grid, boundary, x_n, x_n, rho_u, rho_v, limiter)
@@ -132,6 +143,11 @@ def test_limited_convection_stays_bounded_up_to_courant_one(limiter, courant):
     mu_c, mu_corner = np.zeros((grid.nx, grid.ny)), np.zeros((grid.nx + 1, grid.ny + 1))
     p = np.zeros((grid.nx, grid.ny))
     for _ in range(30):
-        _, v, _, _ = predictor(grid, boundary, *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v),
-                               courant * grid.dx, limiter)
+        _, v, _, _ = predictor(
+            grid,
+            boundary,
+            *step_inputs(u, v, p, rho_u, rho_v, mu_c, mu_corner, 0 * u, 0 * v),
+            courant * grid.dx,
+            limiter,
+        )
         assert v.min() >= -1e-12 and v.max() <= 1.0 + 1e-12, (v.min(), v.max())

@@ -1,4 +1,5 @@
 """Progress reports in non-terminal mode (pytest's capsys: stderr is not a tty)."""
+
 import re
 
 from blockwave.output.progress import Progress

@@ -3,13 +3,11 @@ rigid bodies (the infinite-viscosity limit of the penalty).
 
 The whole-loop validations (still water, dam break, sloshing) run both schemes in
 tests/test_simulation.py."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_ensemble import TANK
-from test_predictor import mixed_boundary, random_state
-from test_state import step_inputs
 
 from blockwave.case import Case
 from blockwave.flow.differential import divergence, hydrostatic_pressure
@@ -30,10 +28,15 @@ from blockwave.grid import (
 )
 from blockwave.materials import x_face_mean, y_face_mean
 from blockwave.simulation import Simulation
+from test_ensemble import TANK
+from test_predictor import mixed_boundary, random_state
+from test_state import step_inputs
 
 
-@pytest.mark.parametrize("kinds", [(INFLOW, OPEN, NO_SLIP, FREE_SLIP), (NO_SLIP, NO_SLIP, NO_SLIP, OPEN),
-                                   (FREE_SLIP, NO_SLIP, NO_SLIP, NO_SLIP)])
+@pytest.mark.parametrize(
+    "kinds",
+    [(INFLOW, OPEN, NO_SLIP, FREE_SLIP), (NO_SLIP, NO_SLIP, NO_SLIP, OPEN), (FREE_SLIP, NO_SLIP, NO_SLIP, NO_SLIP)],
+)
 def test_projected_velocity_is_solenoidal(kinds):
     """After the step max|div u| dt <= the tolerance 1e-11 (the stop criterion, checked on
     the returned velocity), for inflow/open, open-top and closed boxes, a 1000:1 water
@@ -52,9 +55,23 @@ def test_projected_velocity_is_solenoidal(kinds):
         s["v_n"][:, -1] = 0.0
     dt = 1e-3
     settings = ProjectionSettings(tolerance=1e-11)
-    result = projection_step(grid, boundary, *step_inputs(s["u_n"], s["v_n"], np.zeros((32, 16)), s["rho_u"], s["rho_v"],
-                                                          s["mu_c"], s["mu_corner"], np.zeros_like(s["u_n"]),
-                                                          np.zeros_like(s["v_n"])), dt, settings)
+    result = projection_step(
+        grid,
+        boundary,
+        *step_inputs(
+            s["u_n"],
+            s["v_n"],
+            np.zeros((32, 16)),
+            s["rho_u"],
+            s["rho_v"],
+            s["mu_c"],
+            s["mu_corner"],
+            np.zeros_like(s["u_n"]),
+            np.zeros_like(s["v_n"]),
+        ),
+        dt,
+        settings,
+    )
     assert result.converged and result.iterations <= 20
     assert result.max_div * dt <= 1e-11
     assert np.max(np.abs(divergence(grid, result.u, result.v))) == pytest.approx(result.max_div)
@@ -73,11 +90,16 @@ def test_still_water_is_exactly_still():
     rho_u, rho_v = x_face_mean(rho_c), y_face_mean(rho_c)
     p = hydrostatic_pressure(grid, boundary, rho_v, -9.81)
     zero_u, zero_v = np.zeros((17, 16)), np.zeros((16, 17))
-    result = projection_step(grid, boundary, *step_inputs(zero_u, zero_v, p, rho_u, rho_v, np.full((16, 16), 1e-3),
-                                                          np.full((17, 17), 1e-3), zero_u, -9.81 * rho_v), 1e-3)
+    result = projection_step(
+        grid,
+        boundary,
+        *step_inputs(
+            zero_u, zero_v, p, rho_u, rho_v, np.full((16, 16), 1e-3), np.full((17, 17), 1e-3), zero_u, -9.81 * rho_v
+        ),
+        1e-3,
+    )
     assert np.max(np.abs(result.u)) <= 1e-15 and np.max(np.abs(result.v)) <= 1e-15
     np.testing.assert_allclose(result.p, p, rtol=1e-12, atol=1e-12)
-
 
 
 def test_brinkman_obstacle_stays_at_rest():
@@ -96,9 +118,23 @@ def test_brinkman_obstacle_stays_at_rest():
     block_v[12:16, 6:11] = True
     dt = 1e-2
     lam_u, lam_v = 1e8 * block_u / dt, 1e8 * block_v / dt
-    result = projection_step(grid, boundary, *step_inputs(u, v, np.zeros((32, 16)), np.ones_like(u), np.ones_like(v),
-                                                          np.full((32, 16), 1e-3), np.full((33, 17), 1e-3), 0 * u,
-                                                          0 * v, grid.pack(lam_u, lam_v)), dt)
+    result = projection_step(
+        grid,
+        boundary,
+        *step_inputs(
+            u,
+            v,
+            np.zeros((32, 16)),
+            np.ones_like(u),
+            np.ones_like(v),
+            np.full((32, 16), 1e-3),
+            np.full((33, 17), 1e-3),
+            0 * u,
+            0 * v,
+            grid.pack(lam_u, lam_v),
+        ),
+        dt,
+    )
     assert result.converged
     assert np.max(np.abs(result.u[block_u])) <= 1e-6 and np.max(np.abs(result.v[block_v])) <= 1e-6
     assert result.max_div * dt <= 1e-10
@@ -107,8 +143,9 @@ def test_brinkman_obstacle_stays_at_rest():
 
 def run_tank(tmp_path, **keys):
     """The penalised bodies' tank of tests/test_ensemble.py, run with the projection scheme."""
-    simulation = Simulation(Case.from_text(TANK.format(**keys), ["solver.scheme=projection"]), out_dir=tmp_path,
-                            quiet=True)
+    simulation = Simulation(
+        Case.from_text(TANK.format(**keys), ["solver.scheme=projection"]), out_dir=tmp_path, quiet=True
+    )
     summary = simulation.run()
     assert summary["status"] == "ok"
     return simulation, summary, np.genfromtxt(tmp_path / "bodies.csv", delimiter=",", names=True)
@@ -117,8 +154,9 @@ def run_tank(tmp_path, **keys):
 def test_neutrally_buoyant_disc_stays_and_feels_its_buoyancy(tmp_path):
     """The bodies' neutral-buoyancy validation (tests/test_ensemble.py) with the projection:
     drift < 1 % of R over 2 s, force = Archimedes' rho_w g pi R^2 to 1e-6."""
-    _, _, log = run_tank(tmp_path, top="no-slip", water='[water]\nregion = "y < 1"', end=2.0, dt_max=0.01,
-                         y=0.25, density=1000.0)
+    _, _, log = run_tank(
+        tmp_path, top="no-slip", water='[water]\nregion = "y < 1"', end=2.0, dt_max=0.01, y=0.25, density=1000.0
+    )
     assert np.hypot(log["x"] - 0.25, log["y"] - 0.25).max() < 0.01 * 0.05
     np.testing.assert_allclose(log["fy"][1:], 1000.0 * 9.81 * np.pi * 0.05**2, rtol=1e-6)
 
@@ -135,8 +173,9 @@ def test_water_volume_is_conserved_through_a_water_entry(tmp_path):
     """A disc dropped into water: the second projection after the rigid replacement keeps
     the velocity solenoidal, so the water volume is conserved to the bodies' 1e-8
     (measured 1.5e-13; without the second projection 2.5e-3 was lost)."""
-    simulation, summary, log = run_tank(tmp_path, top="open", water='[water]\nregion = "y < 0.2"', end=0.35,
-                                        dt_max=0.002, y=0.37, density=1500.0)
+    simulation, summary, log = run_tank(
+        tmp_path, top="open", water='[water]\nregion = "y < 0.2"', end=0.35, dt_max=0.002, y=0.37, density=1500.0
+    )
     assert log["y"].min() < 0.2
     assert abs(summary["water_volume_error"]) <= 1e-8
     assert np.all(simulation.state.water <= 1.0 - simulation.solid.fraction + 1e-12)
@@ -153,8 +192,16 @@ def test_dam_break_with_obstacle_keeps_its_energy_and_its_water(tmp_path, cells,
     0.146 m down to a flat layer's, 45.8 J/m; measured 24 and 27 J/m), water leaves
     through the top at most (measured 0 and -1.1e-4 m^2) and the volume is conserved to
     the VOF's round-off (<= 1e-10; measured 4e-14 and 4e-15). The 88 x 88 run takes ~25 s."""
-    case = Case.load("dam-break-obstacle", [f"domain.cells=[{cells},{cells}]", "solver.scheme=projection",
-                                            f"time.cfl={cfl}", "output.fields=false", "output.frames=false"])
+    case = Case.load(
+        "dam-break-obstacle",
+        [
+            f"domain.cells=[{cells},{cells}]",
+            "solver.scheme=projection",
+            f"time.cfl={cfl}",
+            "output.fields=false",
+            "output.frames=false",
+        ],
+    )
     simulation = Simulation(case, out_dir=tmp_path, quiet=True)
     summary = simulation.run()
     assert summary["status"] == "ok"

@@ -9,12 +9,17 @@ at most ~40 cells across the total relative error stays below ~1e-13 (the worst 
 random cases measured 7e-15), so 1e-12 leaves a wide margin and still catches any lost or
 doubled piece of a cell.
 """
+
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
+from blockwave.bodies.rasterise import accumulate_fraction, rasterise, solid_fraction
+from blockwave.bodies.shapes import Disc, Placement, Polygon
+from blockwave.grid import Grid
 from test_shapes import (
     EXAMPLES,
     any_shape,
@@ -24,10 +29,6 @@ from test_shapes import (
     placed_on_grid,
     wedges_in_cells,
 )
-
-from blockwave.bodies.rasterise import accumulate_fraction, rasterise, solid_fraction
-from blockwave.bodies.shapes import Disc, Placement, Polygon
-from blockwave.grid import Grid
 
 AREA_RTOL = 1e-12  # see the module docstring
 
@@ -112,8 +113,12 @@ def test_disc_covering_known_cells():
 
 @EXAMPLES
 @given(
-    st.integers(1, 12), st.integers(1, 12), st.integers(0, 8), st.integers(0, 8),
-    st.integers(1, 6), st.sampled_from([1, 2]),
+    st.integers(1, 12),
+    st.integers(1, 12),
+    st.integers(0, 8),
+    st.integers(0, 8),
+    st.integers(1, 6),
+    st.sampled_from([1, 2]),
 )
 def test_square_aligned_with_grid_is_exactly_0_or_1(width, height, i0, j0, level, aspect):
     dx = 2.0**-level  # dyadic sizes: every coordinate below is exact in binary

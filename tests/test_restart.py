@@ -7,6 +7,7 @@ must take back). Everything is compared exactly: file bytes, and arrays with ``=
 The linear solver is SuperLU: a run is then reproducible to the last bit (multi-threaded
 PARDISO is not, even between two uninterrupted runs).
 """
+
 from __future__ import annotations
 
 import filecmp
@@ -29,9 +30,18 @@ from blockwave.case import Case
 from blockwave.output.vtk import read_cell_data, read_pvd
 from blockwave.simulation import Simulation
 
-OVERRIDES = ["domain.cells=[56,40]", "body.1.center=[0.63,0.55]", 'water={region="y < 0.9"}',
-             "physics.gravity=[0.0,-9.81]", "time.end=0.06", "output.every=0.01", "output.gauges=[0.1,1.2]",
-             "output.frames=true", "output.movie=true", "output.checkpoint_every=0.015"]
+OVERRIDES = [
+    "domain.cells=[56,40]",
+    "body.1.center=[0.63,0.55]",
+    'water={region="y < 0.9"}',
+    "physics.gravity=[0.0,-9.81]",
+    "time.end=0.06",
+    "output.every=0.01",
+    "output.gauges=[0.1,1.2]",
+    "output.frames=true",
+    "output.movie=true",
+    "output.checkpoint_every=0.015",
+]
 SPLIT_STEP = 21
 STEPS = 30
 LOGS = ["series.csv", "gauges.csv", "bodies.csv", "collisions.csv", "fields.pvd"]
@@ -63,8 +73,15 @@ def runs(tmp_path_factory):
     half = root / "half"
     shutil.copytree(root / "split", half)  # the interrupted folder, for the other tests
     resumed = Simulation.restart(root / "split", quiet=True).run()
-    return {"root": root, "straight": root / "straight", "split": root / "split", "half": half,
-            "interrupted": interrupted, "resumed": resumed, "drives_at_split": drives_at_split}
+    return {
+        "root": root,
+        "straight": root / "straight",
+        "split": root / "split",
+        "half": half,
+        "interrupted": interrupted,
+        "resumed": resumed,
+        "drives_at_split": drives_at_split,
+    }
 
 
 def assert_same_run(reference: Path, other: Path) -> None:
@@ -101,7 +118,9 @@ def test_frames_continue_their_numbering(runs):
     frames = sorted((runs["straight"] / "frames").iterdir())
     assert [p.name for p in sorted((runs["split"] / "frames").iterdir())] == [p.name for p in frames]
     for path in frames:
-        assert np.array_equal(matplotlib.image.imread(path), matplotlib.image.imread(runs["split"] / "frames" / path.name))
+        assert np.array_equal(
+            matplotlib.image.imread(path), matplotlib.image.imread(runs["split"] / "frames" / path.name)
+        )
 
 
 def test_interrupted_half_holds_a_checkpoint_and_says_interrupted(runs):
@@ -148,8 +167,12 @@ def test_sigint_to_a_running_command_then_restart_completes_it(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and 0 < summary["steps"] < STEPS
     assert (out / "checkpoint.h5").is_file() and "Traceback" not in stderr
-    restarted = subprocess.run([sys.executable, "-m", "blockwave", "run", "--restart", str(out), "--quiet"],
-                               capture_output=True, text=True, timeout=120)
+    restarted = subprocess.run(
+        [sys.executable, "-m", "blockwave", "run", "--restart", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert restarted.returncode == 0, restarted.stderr
     assert json.loads((out / "summary.json").read_text())["status"] == "ok"
     assert_same_run(straight, out)
@@ -188,19 +211,43 @@ def shortened_log(folder: Path) -> None:
 BAD_RESTARTS = [
     ("no folder", lambda folder: shutil.rmtree(folder), [], "restart error: {folder}: no such folder"),
     ("no case", lambda folder: (folder / "case.toml").unlink(), [], "restart error: {folder}/case.toml: missing"),
-    ("no checkpoint", lambda folder: (folder / "checkpoint.h5").unlink(), [],
-     "restart error: {folder}/checkpoint.h5: missing"),
-    ("not hdf5", lambda folder: corrupt(folder / "checkpoint.h5"), [],
-     "restart error: {folder}/checkpoint.h5: not a readable HDF5 file"),
-    ("version", lambda folder: other_version(folder / "checkpoint.h5"), [],
-     "restart error: {folder}/checkpoint.h5: format version 99; this blockwave reads version 1"),
-    ("other grid", other_grid, [], "restart error: {folder}/checkpoint.h5: written for domain.cells = [56, 40],"
-     " but the case has [28, 20]"),
+    (
+        "no checkpoint",
+        lambda folder: (folder / "checkpoint.h5").unlink(),
+        [],
+        "restart error: {folder}/checkpoint.h5: missing",
+    ),
+    (
+        "not hdf5",
+        lambda folder: corrupt(folder / "checkpoint.h5"),
+        [],
+        "restart error: {folder}/checkpoint.h5: not a readable HDF5 file",
+    ),
+    (
+        "version",
+        lambda folder: other_version(folder / "checkpoint.h5"),
+        [],
+        "restart error: {folder}/checkpoint.h5: format version 99; this blockwave reads version 1",
+    ),
+    (
+        "other grid",
+        other_grid,
+        [],
+        "restart error: {folder}/checkpoint.h5: written for domain.cells = [56, 40], but the case has [28, 20]",
+    ),
     ("log cut short", shortened_log, [], "restart error: {folder}/bodies.csv: 2 bytes; the checkpoint expects"),
-    ("earlier end", lambda folder: None, ["--set", "time.end=0.01"],
-     "case error: time.end = 0.01: must be ≥ the checkpoint's time 0.042 s"),
-    ("other key", lambda folder: None, ["--set", "domain.cells=[28,20]"],
-     'case error: --set = "domain.cells=[28,20]": a restart may change only time.end'),
+    (
+        "earlier end",
+        lambda folder: None,
+        ["--set", "time.end=0.01"],
+        "case error: time.end = 0.01: must be ≥ the checkpoint's time 0.042 s",
+    ),
+    (
+        "other key",
+        lambda folder: None,
+        ["--set", "domain.cells=[28,20]"],
+        'case error: --set = "domain.cells=[28,20]": a restart may change only time.end',
+    ),
 ]
 
 
@@ -218,7 +265,9 @@ def test_bad_restart_is_one_line_exit_2(runs, tmp_path, capsys, label, spoil, ex
     assert (sorted(folder.rglob("*")) if folder.exists() else []) == before
 
 
-@pytest.mark.parametrize("arguments", [["run"], ["run", "sloshing", "--restart", "x"], ["run", "--restart", "x", "--out", "y"]])
+@pytest.mark.parametrize(
+    "arguments", [["run"], ["run", "sloshing", "--restart", "x"], ["run", "--restart", "x", "--out", "y"]]
+)
 def test_run_needs_a_case_or_a_restart_folder_not_both(capsys, arguments):
     with pytest.raises(SystemExit) as stop:
         cli.main(arguments)
@@ -228,4 +277,7 @@ def test_run_needs_a_case_or_a_restart_folder_not_both(capsys, arguments):
 
 def test_plot_of_a_folder_without_a_run_is_one_line(tmp_path, capsys):
     assert cli.main(["plot", str(tmp_path)]) == cli.EXIT_BAD_INPUT
-    assert capsys.readouterr().err == f"plot error: {tmp_path}/case.toml: missing; expected the copy of the case every blockwave run writes first\n"
+    assert (
+        capsys.readouterr().err == f"plot error: {tmp_path}/case.toml: missing;"
+        " expected the copy of the case every blockwave run writes first\n"
+    )

@@ -1,5 +1,6 @@
 """Rigid-body state: disc mass properties, ballistic motion, energy and momentum, per-body
 arguments."""
+
 import numpy as np
 import pytest
 

@@ -4,6 +4,7 @@ Tolerances: exact-event stepping leaves only round-off in contact times, velocit
 energies (1e-12 is four orders above it); penetration is checked at 1e-9 m, far above
 round-off on O(1) coordinates and far below a cell (1e-3 m and more).
 """
+
 from itertools import combinations
 
 import numpy as np

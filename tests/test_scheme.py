@@ -1,5 +1,6 @@
 """The flow-scheme registry: each case's scheme with its settings, what each says about the
 time step and the bodies, the simulation built on it."""
+
 import math
 from types import SimpleNamespace
 
@@ -22,11 +23,23 @@ def _scheme(name: str, *overrides: str):
 
 
 def test_each_scheme_is_built_with_the_settings_of_its_case():
-    al, case = _scheme("augmented-lagrangian", "solver.tolerance=1e-9", "solver.max_iterations=7",
-                       "solver.augmentation=1e3", "solver.limiter=upwind", "solver.linear=superlu")
+    al, case = _scheme(
+        "augmented-lagrangian",
+        "solver.tolerance=1e-9",
+        "solver.max_iterations=7",
+        "solver.augmentation=1e3",
+        "solver.limiter=upwind",
+        "solver.linear=superlu",
+    )
     assert isinstance(al, AugmentedLagrangianScheme) and isinstance(al, FlowScheme)
-    assert (al.name, al.tolerance, al.settings.max_iterations, al.settings.augmentation, al.settings.limiter,
-            al.settings.backend) == ("augmented-lagrangian", 1e-9, 7, 1e3, "upwind", "superlu")
+    assert (
+        al.name,
+        al.tolerance,
+        al.settings.max_iterations,
+        al.settings.augmentation,
+        al.settings.limiter,
+        al.settings.backend,
+    ) == ("augmented-lagrangian", 1e-9, 7, 1e3, "upwind", "superlu")
     projection, _ = _scheme("projection", "solver.tolerance=1e-8", "solver.multigrid_iterations=30")
     assert isinstance(projection, ProjectionScheme) and isinstance(projection, FlowScheme)
     assert (projection.name, projection.tolerance, projection.settings.max_iterations) == ("projection", 1e-8, 30)
@@ -55,8 +68,9 @@ def test_the_implicit_scheme_has_no_step_bound_and_penalises_its_bodies():
 def test_the_projection_bounds_the_step_by_its_predictor_and_does_not_penalise_bodies():
     simulation = Simulation(Case.load("dam-break", ["domain.cells=[16,8]", "solver.scheme=projection"]), quiet=True)
     scheme, state, materials = simulation.scheme, simulation.state, simulation.current_materials
-    assert scheme.time_step_bound(state, materials, 0.5) == explicit_time_step(simulation.grid, simulation.boundary,
-                                                                               state, materials, 0.5)
+    assert scheme.time_step_bound(state, materials, 0.5) == explicit_time_step(
+        simulation.grid, simulation.boundary, state, materials, 0.5
+    )
     assert not scheme.penalises_bodies
 
 

@@ -1,4 +1,5 @@
 """CSV logs and the atomic JSON summary."""
+
 import csv
 import json
 import math
@@ -88,7 +89,9 @@ def test_resume_cuts_the_log_back_to_its_size_at_the_checkpoint(tmp_path):
 
 
 def test_resume_refuses_a_missing_or_shorter_log(tmp_path):
-    with pytest.raises(RunFolderError, match=r"^restart error: .*gone.csv: missing; the checkpoint expects at least 10 bytes"):
+    with pytest.raises(
+        RunFolderError, match=r"^restart error: .*gone.csv: missing; the checkpoint expects at least 10 bytes"
+    ):
         CsvLog.resume(tmp_path / "gone.csv", COLUMNS, 10)
     (tmp_path / "short.csv").write_text("t\n")
     with pytest.raises(RunFolderError, match=r"short.csv: 2 bytes; the checkpoint expects at least 10 bytes"):

@@ -1,6 +1,7 @@
 """Body shapes: area, moments, inside test, signed distance, closest point
 (blockwave.bodies.shapes); the strategies of random shapes on random grids, shared with
 tests/test_rasterise.py."""
+
 import math
 
 import numpy as np

@@ -1,8 +1,9 @@
 """The whole time loop against physics: still water, Martin & Moyce's dam break, sloshing.
 
-These are the core solver's validations (issue 2) at the coarsest resolutions the
+These are the core solver's validations at the coarsest resolutions the
 acceptance criteria allow, so that the suite stays within its time budget.
 """
+
 from __future__ import annotations
 
 import csv
@@ -12,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-SCHEMES = ["augmented-lagrangian", "projection"]
-
 from blockwave.case import Case
 from blockwave.simulation import Simulation
+
+SCHEMES = ["augmented-lagrangian", "projection"]
 
 REFERENCE = Path(__file__).parent / "data" / "martin-moyce-1952.csv"  # copy of shared/reference/
 
@@ -53,7 +54,8 @@ def test_still_water_stays_still(scheme):
         dt_max = 0.02
         [output]
         fields = false
-        """, [f"solver.scheme={scheme}"]
+        """,
+        [f"solver.scheme={scheme}"],
     )
     simulation = Simulation(case, quiet=True)
     worst = 0.0
@@ -78,8 +80,16 @@ def test_dam_break_front_follows_martin_moyce(tmp_path, scheme):
     """
     a = 0.05715
     out = tmp_path / "dam"
-    case = Case.load("dam-break", ["time.end=0.17", "output.fields=false", "domain.size=[0.2286,0.142875]", "domain.cells=[128,80]",
-                                   f"solver.scheme={scheme}"])
+    case = Case.load(
+        "dam-break",
+        [
+            "time.end=0.17",
+            "output.fields=false",
+            "domain.size=[0.2286,0.142875]",
+            "domain.cells=[128,80]",
+            f"solver.scheme={scheme}",
+        ],
+    )
     summary = Simulation(case, out_dir=out, quiet=True).run()
     assert summary["status"] == "ok"
     series = read_csv(out / "series.csv")
@@ -116,8 +126,16 @@ def test_sloshing_period_and_volume(tmp_path, scheme):
     nx = 32
     gauges = ",".join(f"{(i + 0.5) / nx:.6f}" for i in range(nx))
     out = tmp_path / "slosh"
-    case = Case.load("sloshing", [f"domain.cells=[{nx},24]", f"time.end={10 * period}", "output.fields=false",
-                                  f"output.gauges=[{gauges}]", f"solver.scheme={scheme}"])
+    case = Case.load(
+        "sloshing",
+        [
+            f"domain.cells=[{nx},24]",
+            f"time.end={10 * period}",
+            "output.fields=false",
+            f"output.gauges=[{gauges}]",
+            f"solver.scheme={scheme}",
+        ],
+    )
     summary = Simulation(case, out_dir=out, quiet=True).run()
     assert summary["status"] == "ok"
     table = np.genfromtxt(out / "gauges.csv", delimiter=",", skip_header=1)
@@ -127,7 +145,10 @@ def test_sloshing_period_and_volume(tmp_path, scheme):
     falling = np.where((mode[:-1] > 0) & (mode[1:] <= 0))[0]
     crossings = t[falling] - mode[falling] * (t[falling + 1] - t[falling]) / (mode[falling + 1] - mode[falling])
     measured = np.mean(np.diff(crossings))
-    print(f"sloshing ({scheme}): period {measured:.4f} s against {period:.4f} s, volume error {summary['water_volume_error']:.2e}")
+    print(
+        f"sloshing ({scheme}): period {measured:.4f} s against {period:.4f} s,"
+        f" volume error {summary['water_volume_error']:.2e}"
+    )
     assert len(crossings) >= 9
     assert abs(measured / period - 1) <= 0.02
     assert abs(summary["water_volume_error"]) <= 1e-10
@@ -137,8 +158,9 @@ def test_a_run_that_cannot_converge_stops_itself_and_keeps_its_last_state(tmp_pa
     """One augmented-Lagrangian iteration cannot reach max|∇·u|·dt ≤ 1e-15 on a dam
     break: after 20 such steps the run stops with status "diverged", says why, and
     leaves its last accepted state in the fields and the logs."""
-    case = Case.load("dam-break", ["domain.cells=[20,10]", "time.end=1.0", "solver.max_iterations=1",
-                                   "solver.tolerance=1e-15"])
+    case = Case.load(
+        "dam-break", ["domain.cells=[20,10]", "time.end=1.0", "solver.max_iterations=1", "solver.tolerance=1e-15"]
+    )
     summary = Simulation(case, out_dir=tmp_path, quiet=True).run()
     assert summary["status"] == "diverged"
     assert "augmented Lagrangian" in summary["reason"] and "20 steps" in summary["reason"]
@@ -155,14 +177,15 @@ def test_velocity_check_names_the_worst_face():
     NaN, else the first infinity, else the first largest speed, and says where."""
     from blockwave.simulation import Divergence
 
-    simulation = Simulation(Case.load("dam-break-obstacle", ["domain.cells=[8,8]", "output.fields=false"]),
-                            out_dir=None, quiet=True)
+    simulation = Simulation(
+        Case.load("dam-break-obstacle", ["domain.cells=[8,8]", "output.fields=false"]), out_dir=None, quiet=True
+    )
     u, v = np.zeros((9, 8)), np.zeros((8, 9))
     u[2, 3] = -0.5 * simulation.speed_limit
     simulation._check_velocity(u, v)
     for position, value in (((4, 5), np.nan), ((6, 1), np.inf)):
         v[position] = value
-        with pytest.raises(Divergence, match=rf"\|v\| = (nan|inf) m/s .* at face \(4, 5\)"):
+        with pytest.raises(Divergence, match=r"\|v\| = (nan|inf) m/s .* at face \(4, 5\)"):
             simulation._check_velocity(u, v)
     u[1, 7] = u[5, 2] = 2.0 * simulation.speed_limit
     with pytest.raises(Divergence, match=r"\|u\| = .* at face \(1, 7\) \(x = 0\.0\d+ m, y = 0\.\d+ m\)"):

@@ -3,11 +3,11 @@
 
 Sums of exact fractions (areas): 1e-12 relative, as in tests/test_rasterise.py.
 """
+
 import math
 
 import numpy as np
 import pytest
-from test_footprint import GRID, polygon
 
 from blockwave.bodies.rasterise import rasterise, solid_fraction
 from blockwave.bodies.shapes import Disc, Placement
@@ -17,6 +17,7 @@ from blockwave.bodies.solids import (
     owners,
     solid_properties,
 )
+from test_footprint import GRID, polygon
 
 AREA_RTOL = 1e-12
 

@@ -32,6 +32,7 @@ measured with the machine's 2 cores shared, load 3.5):
 * every step's augmented Lagrangian converged (fewer iterations than the cap of 50;
   observed at most 31).
 """
+
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,5 @@
 """The shipped landslide cases: a short landslide-discs run keeps water and keeps bodies apart."""
+
 from __future__ import annotations
 
 import math

@@ -1,4 +1,5 @@
 """The paper's Fig. 5 sweep through the full solver (blockwave validate two-disc), quick form."""
+
 import json
 
 import pytest

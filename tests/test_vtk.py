@@ -4,6 +4,7 @@ The ``.vtr`` files hold raw appended data: after ``<AppendedData encoding="raw">
 and an underscore, each array is a UInt64 byte count followed by its values, at
 the ``offset`` its ``DataArray`` tag states. The reader below follows that layout.
 """
+
 import re
 import xml.etree.ElementTree as ET
 
@@ -34,8 +35,12 @@ def read_vtr(path):
         attributes = dict(re.findall(r'(\w+)="([^"]*)"', tag))
         position = base + int(attributes["offset"])
         size = int(np.frombuffer(raw, order + "u8", 1, position)[0])
-        values = np.frombuffer(raw, order + VTK_TYPES[attributes["type"]], offset=position + 8,
-                               count=size // np.dtype(VTK_TYPES[attributes["type"]]).itemsize)
+        values = np.frombuffer(
+            raw,
+            order + VTK_TYPES[attributes["type"]],
+            offset=position + 8,
+            count=size // np.dtype(VTK_TYPES[attributes["type"]]).itemsize,
+        )
         arrays[attributes["Name"]] = values
     return header, arrays
 
@@ -114,4 +119,7 @@ def test_snapshots_read_back_exactly_and_a_restored_writer_continues_the_numberi
     restored.load_state_dict({"times": writer.state_dict()["times"][:1]})  # a checkpoint after the first
     assert [t for t, _ in read_pvd(tmp_path / "fields.pvd")] == [0.0]
     assert restored.write(0.05, {"water": water}).name == "fields_00001.vtr"
-    assert [(t, p.name) for t, p in read_pvd(tmp_path / "fields.pvd")] == [(0.0, "fields_00000.vtr"), (0.05, "fields_00001.vtr")]
+    assert [(t, p.name) for t, p in read_pvd(tmp_path / "fields.pvd")] == [
+        (0.0, "fields_00000.vtr"),
+        (0.05, "fields_00001.vtr"),
+    ]

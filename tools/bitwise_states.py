@@ -14,6 +14,7 @@ Digests depend on the machine (CPU kernels, MKL build), so compare two revisions
 machine, as ``--base`` does; the linear solver runs on one thread (``MKL_NUM_THREADS=1``)
 since PARDISO's threaded reductions differ in the last bits between runs.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -52,8 +53,9 @@ def capture(steps: int) -> dict[str, str]:
             for _ in range(steps):
                 simulation.advance(simulation.next_dt())
             flow, bodies = simulation.state, simulation.ensemble.state
-            digests[f"{name}/{scheme}"] = _digest([flow.u, flow.v, flow.p, flow.water, [flow.t, flow.dt],
-                                                  bodies.X, bodies.V, bodies.angle, bodies.omega])
+            digests[f"{name}/{scheme}"] = _digest(
+                [flow.u, flow.v, flow.p, flow.water, [flow.t, flow.dt], bodies.X, bodies.V, bodies.angle, bodies.omega]
+            )
     return digests
 
 
@@ -61,12 +63,21 @@ def capture_in(revision: str, steps: int) -> dict[str, str]:
     """The digests of ``revision``, run from a temporary git worktree by this script."""
     with tempfile.TemporaryDirectory() as folder:
         tree = Path(folder) / "tree"
-        subprocess.run(["git", "-C", str(REPOSITORY), "worktree", "add", "--detach", str(tree), revision],
-                       check=True, capture_output=True)
+        subprocess.run(
+            ["git", "-C", str(REPOSITORY), "worktree", "add", "--detach", str(tree), revision],
+            check=True,
+            capture_output=True,
+        )
         try:
             environment = {**os.environ, "PYTHONPATH": str(tree / "src")}
-            run = subprocess.run([sys.executable, __file__, "--steps", str(steps), "--json"], env=environment,
-                                 check=True, capture_output=True, text=True, cwd=tree)
+            run = subprocess.run(
+                [sys.executable, __file__, "--steps", str(steps), "--json"],
+                env=environment,
+                check=True,
+                capture_output=True,
+                text=True,
+                cwd=tree,
+            )
             return json.loads(run.stdout)
         finally:
             subprocess.run(["git", "-C", str(REPOSITORY), "worktree", "remove", "--force", str(tree)], check=True)
@@ -74,7 +85,9 @@ def capture_in(revision: str, steps: int) -> dict[str, str]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--base", help="git revision (run from a temporary worktree) or JSON file of digests to compare with")
+    parser.add_argument(
+        "--base", help="git revision (run from a temporary worktree) or JSON file of digests to compare with"
+    )
     parser.add_argument("--steps", type=int, default=STEPS)
     parser.add_argument("--json", action="store_true", help="print the digests as JSON only")
     arguments = parser.parse_args()
@@ -95,8 +108,7 @@ def main() -> int:
             same &= base.get(key) == digest
         print(f"{key:40s} {digest[:16]}  {verdict}")
     if base is not None:
-        print(f"{len(here)} states after {arguments.steps} steps:",
-              "all bit for bit" if same else "some differ")
+        print(f"{len(here)} states after {arguments.steps} steps:", "all bit for bit" if same else "some differ")
     return 0 if same else 1
 
 

@@ -35,6 +35,7 @@ centre with water fraction >= 0.5 (anywhere in the tank, so a jet over the obsta
 counts). Results: ``results/peers.csv`` and ``results/peers.md``. ``--quick`` runs the
 2268 and 4096 groups to 0.4 s, a check of the whole chain in a few minutes.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -57,8 +58,10 @@ GERRIS_CASE = HERE / "gerris-dambreak.gfs"
 GERRIS_SHIFT = 0.292  # Gerris' box is centred on the origin
 FRONT_TIMES = (0.2, 0.4)
 SCHEMES = ("augmented-lagrangian", "projection")
-APT = {"interfoam": (["openfoam"], []),
-       "gerris": (["gerris", "m4", "libgfs-dev", "pkg-config", "gcc", "libc6-dev"], ["--no-install-recommends"])}
+APT = {
+    "interfoam": (["openfoam"], []),
+    "gerris": (["gerris", "m4", "libgfs-dev", "pkg-config", "gcc", "libc6-dev"], ["--no-install-recommends"]),
+}
 
 
 @dataclass(frozen=True)
@@ -71,10 +74,17 @@ class Group:
     blockwave: int
 
 
-GROUPS = {g.cells: g for g in (
-    Group(2268, ("tutorial", 1), None, 48), Group(7700, ("fine", 1), None, 88), Group(4096, None, 6, 64),
-    Group(9072, ("tutorial", 2), None, 95), Group(30800, ("fine", 2), None, 175), Group(16384, None, 7, 128),
-)}
+GROUPS = {
+    g.cells: g
+    for g in (
+        Group(2268, ("tutorial", 1), None, 48),
+        Group(7700, ("fine", 1), None, 88),
+        Group(4096, None, 6, 64),
+        Group(9072, ("tutorial", 2), None, 95),
+        Group(30800, ("fine", 2), None, 175),
+        Group(16384, None, 7, 128),
+    )
+}
 
 
 # ---------------------------------------------------------------- installing
@@ -105,19 +115,27 @@ def foam_environment() -> dict:
 def foam_mesh(block_mesh: str, refinement: str, doubling: int) -> str:
     """The tutorial's blockMeshDict, with the upstream damBreakFine edits and/or doubled counts."""
     if refinement == "fine":
-        for pattern, replacement in ((r"23 8", "46 10"), (r"19 8", "40 10"), (r"23 42(.*) 1 1\)", r"46 76\1 2 1)"),
-                                     (r"4 42(.*) 1 1\)", r"4 76\1 2 1)"), (r"19 42(.*) 1 1\)", r"40 76\1 2 1)")):
+        for pattern, replacement in (
+            (r"23 8", "46 10"),
+            (r"19 8", "40 10"),
+            (r"23 42(.*) 1 1\)", r"46 76\1 2 1)"),
+            (r"4 42(.*) 1 1\)", r"4 76\1 2 1)"),
+            (r"19 42(.*) 1 1\)", r"40 76\1 2 1)"),
+        ):
             block_mesh = re.sub(pattern, replacement, block_mesh)
-    return re.sub(r"(hex \([^)]*\)) \((\d+) (\d+) 1\)",
-                  lambda m: f"{m.group(1)} ({int(m.group(2)) * doubling} {int(m.group(3)) * doubling} 1)", block_mesh)
+    return re.sub(
+        r"(hex \([^)]*\)) \((\d+) (\d+) 1\)",
+        lambda m: f"{m.group(1)} ({int(m.group(2)) * doubling} {int(m.group(3)) * doubling} 1)",
+        block_mesh,
+    )
 
 
 def foam_field(path: Path) -> list:
     """The internalField of an ASCII OpenFOAM field file: floats, or tuples for vectors."""
     text = path.read_text()
-    body = text[text.index("internalField"):]
+    body = text[text.index("internalField") :]
     count = int(re.search(r"\n(\d+)\s*\n\(", body).group(1))
-    values = body[body.index("(", body.index(f"\n{count}")) + 1:]
+    values = body[body.index("(", body.index(f"\n{count}")) + 1 :]
     if values.lstrip().startswith("("):
         return [tuple(map(float, v.split())) for v in re.findall(r"\(([^()]*)\)", values)[:count]]
     return [float(v) for v in values.split(maxsplit=count)[:count]]
@@ -141,13 +159,18 @@ def run_interfoam(group: Group, end: float, work: Path, timeout: float) -> dict:
     control.write_text(re.sub(r"(endTime\s+)[^;]+;", rf"\g<1>{end:g};", text))
     shutil.copy(case / "0" / "alpha.water.orig", case / "0" / "alpha.water")
     environment = foam_environment()
-    for tool in (["blockMesh"], ["setFields"], ["postProcess", "-func", "writeCellCentres", "-time", "0"],
-                 ["postProcess", "-func", "writeCellVolumes", "-time", "0"]):
+    for tool in (
+        ["blockMesh"],
+        ["setFields"],
+        ["postProcess", "-func", "writeCellCentres", "-time", "0"],
+        ["postProcess", "-func", "writeCellVolumes", "-time", "0"],
+    ):
         subprocess.run(tool, cwd=case, env=environment, check=True, capture_output=True)
     started = time.perf_counter()
     with open(case / "log.interFoam", "w") as log:
-        subprocess.run(["interFoam"], cwd=case, env=environment, check=True, stdout=log, stderr=subprocess.STDOUT,
-                       timeout=timeout)
+        subprocess.run(
+            ["interFoam"], cwd=case, env=environment, check=True, stdout=log, stderr=subprocess.STDOUT, timeout=timeout
+        )
     wall = time.perf_counter() - started
     steps = len(re.findall(r"^Time = ", (case / "log.interFoam").read_text(), flags=re.M))
     x = [c[0] for c in foam_field(case / "0" / "C")]
@@ -159,8 +182,14 @@ def run_interfoam(group: Group, end: float, work: Path, timeout: float) -> dict:
         return fraction_summary(x, foam_field(case / f"{t:g}" / "alpha.water"), area)
 
     v0, v1 = at(0)[0], at(end)[0]
-    return {"cells": len(x), "grid": f"{refinement} mesh x{doubling}", "steps": steps, "wall": wall,
-            "volume_drift": (v1 - v0) / v0, **{f"front_{t:g}": at(t)[1] for t in FRONT_TIMES if t <= end}}
+    return {
+        "cells": len(x),
+        "grid": f"{refinement} mesh x{doubling}",
+        "steps": steps,
+        "wall": wall,
+        "volume_drift": (v1 - v0) / v0,
+        **{f"front_{t:g}": at(t)[1] for t in FRONT_TIMES if t <= end},
+    }
 
 
 # ---------------------------------------------------------------- Gerris
@@ -169,8 +198,13 @@ def run_gerris(group: Group, end: float, work: Path, timeout: float) -> dict:
     case.mkdir()
     shutil.copy(GERRIS_CASE, case)
     started = time.perf_counter()
-    done = subprocess.run(["gerris2D", f"-DLEVEL={group.gerris}", f"-DTEND={end:g}", GERRIS_CASE.name], cwd=case,
-                          capture_output=True, text=True, timeout=timeout)
+    done = subprocess.run(
+        ["gerris2D", f"-DLEVEL={group.gerris}", f"-DTEND={end:g}", GERRIS_CASE.name],
+        cwd=case,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     wall = time.perf_counter() - started
     (case / "log.gerris").write_text(done.stderr)
     if done.returncode:
@@ -179,13 +213,21 @@ def run_gerris(group: Group, end: float, work: Path, timeout: float) -> dict:
     sums = [float(line.split()[-1]) for line in (case / "water.dat").read_text().splitlines() if "sum:" in line]
 
     def front(t: float) -> float:
-        rows = [line.split() for line in (case / f"snap-{t:3.1f}.txt").read_text().splitlines() if not line.startswith("#")]
+        rows = [
+            line.split() for line in (case / f"snap-{t:3.1f}.txt").read_text().splitlines() if not line.startswith("#")
+        ]
         wet = [float(r[0]) + GERRIS_SHIFT for r in rows if float(r[3]) >= 0.5]
         return max(wet) if wet else float("nan")
 
-    n = 2 ** group.gerris
-    return {"cells": n * n, "grid": f"{n}x{n}", "steps": steps, "wall": wall, "volume_drift": (sums[-1] - sums[0]) / sums[0],
-            **{f"front_{t:g}": front(t) for t in FRONT_TIMES if t <= end}}
+    n = 2**group.gerris
+    return {
+        "cells": n * n,
+        "grid": f"{n}x{n}",
+        "steps": steps,
+        "wall": wall,
+        "volume_drift": (sums[-1] - sums[0]) / sums[0],
+        **{f"front_{t:g}": front(t) for t in FRONT_TIMES if t <= end},
+    }
 
 
 # ---------------------------------------------------------------- blockwave
@@ -197,8 +239,14 @@ def blockwave_worker(n: int, scheme: str, end: float, extra: list[str]) -> None:
     from blockwave.simulation import Simulation
 
     def simulation(cells: int, t_end: float) -> Simulation:
-        overrides = [f"domain.cells=[{cells},{cells}]", f"time.end={t_end}", f"solver.scheme='{scheme}'",
-                     "output.fields=false", "output.frames=false", *extra]
+        overrides = [
+            f"domain.cells=[{cells},{cells}]",
+            f"time.end={t_end}",
+            f"solver.scheme='{scheme}'",
+            "output.fields=false",
+            "output.frames=false",
+            *extra,
+        ]
         return Simulation(Case.load("dam-break-obstacle", overrides), out_dir=None, quiet=True)
 
     warm = simulation(8, 1e-3)
@@ -217,8 +265,19 @@ def blockwave_worker(n: int, scheme: str, end: float, extra: list[str]) -> None:
     for stop in [t for t in FRONT_TIMES if t < end] + [end]:
         while run.state.t < stop - 1e-12:
             run.advance(min(run.next_dt(), stop - run.state.t))
-        print(json.dumps({"t": stop, "front": front(), "steps": run.state.step, "wall": time.perf_counter() - started,
-                          "drift": (volume() - v0) / v0, "outflow": -float(run.water_inflow[0]) / v0}), flush=True)
+        print(
+            json.dumps(
+                {
+                    "t": stop,
+                    "front": front(),
+                    "steps": run.state.step,
+                    "wall": time.perf_counter() - started,
+                    "drift": (volume() - v0) / v0,
+                    "outflow": -float(run.water_inflow[0]) / v0,
+                }
+            ),
+            flush=True,
+        )
 
 
 def run_blockwave(group: Group, scheme: str, end: float, timeout: float, extra: list[str]) -> dict:
@@ -237,9 +296,17 @@ def run_blockwave(group: Group, scheme: str, end: float, timeout: float, extra: 
     note = note or ""
     if last["t"] < end:
         note = f"{note}; reached t = {last['t']:g} s" if note else f"reached t = {last['t']:g} s"
-    return {"cells": n * n, "grid": f"{n}x{n}", "steps": last["steps"], "wall": last["wall"], "volume_drift": last["drift"],
-            "top_outflow": last.get("outflow"),
-            "end": last["t"], "note": note, **{f"front_{r['t']:g}": r["front"] for r in records if r["t"] in FRONT_TIMES}}
+    return {
+        "cells": n * n,
+        "grid": f"{n}x{n}",
+        "steps": last["steps"],
+        "wall": last["wall"],
+        "volume_drift": last["drift"],
+        "top_outflow": last.get("outflow"),
+        "end": last["t"],
+        "note": note,
+        **{f"front_{r['t']:g}": r["front"] for r in records if r["t"] in FRONT_TIMES},
+    }
 
 
 def scheme_runnable(scheme: str) -> str:
@@ -254,8 +321,24 @@ def scheme_runnable(scheme: str) -> str:
 
 
 # ---------------------------------------------------------------- table
-COLUMNS = ["group", "code", "scheme", "grid", "cells", "end", "steps", "wall_s", "wall_vs_interfoam",
-           "throughput_vs_interfoam", "cell_steps_per_s", "volume_drift", "top_outflow", "front_0.2", "front_0.4", "note"]
+COLUMNS = [
+    "group",
+    "code",
+    "scheme",
+    "grid",
+    "cells",
+    "end",
+    "steps",
+    "wall_s",
+    "wall_vs_interfoam",
+    "throughput_vs_interfoam",
+    "cell_steps_per_s",
+    "volume_drift",
+    "top_outflow",
+    "front_0.2",
+    "front_0.4",
+    "note",
+]
 
 
 def add_ratios(rows: list[dict]) -> None:
@@ -307,8 +390,15 @@ def run_group(group: Group, args, work: Path) -> list[dict]:
     if "blockwave" in args.codes:
         for scheme in args.scheme:
             refusal = scheme_runnable(scheme)
-            jobs.append(("blockwave", scheme, (lambda s=scheme: run_blockwave(group, s, args.end, args.timeout, args.set))
-                         if not refusal else (lambda r=refusal: {"note": f"not runnable yet: {r}"})))
+            jobs.append(
+                (
+                    "blockwave",
+                    scheme,
+                    (lambda s=scheme: run_blockwave(group, s, args.end, args.timeout, args.set))
+                    if not refusal
+                    else (lambda r=refusal: {"note": f"not runnable yet: {r}"}),
+                )
+            )
     for code, scheme, job in jobs:
         print(f"[{group.cells} cells] {code} {scheme} ...", flush=True)
         try:
@@ -328,8 +418,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="groups 2268 and 4096 to 0.4 s")
     parser.add_argument("--groups", type=int, nargs="+", default=list(GROUPS), choices=list(GROUPS))
-    parser.add_argument("--codes", nargs="+", default=["interfoam", "gerris", "blockwave"],
-                        choices=["interfoam", "gerris", "blockwave"])
+    parser.add_argument(
+        "--codes", nargs="+", default=["interfoam", "gerris", "blockwave"], choices=["interfoam", "gerris", "blockwave"]
+    )
     parser.add_argument("--scheme", nargs="+", default=list(SCHEMES), choices=list(SCHEMES))
     parser.add_argument("--end", type=float, default=1.0)
     parser.add_argument("--timeout", type=float, default=1800.0, help="seconds per run")

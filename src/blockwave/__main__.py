@@ -1,4 +1,5 @@
 """``python -m blockwave``: the command line of :mod:`blockwave.cli`."""
+
 import sys
 
 from .cli import main

@@ -11,6 +11,7 @@
   (the end itself, an output or checkpoint time), so sums of steps that miss a time by
   round-off neither add a sliver step nor skip a snapshot.
 """
+
 from __future__ import annotations
 
 DIVERGENCE_TOLERANCE = 1e-11

@@ -24,6 +24,7 @@ for bottom/top) and ``tangential[side]`` the tangential velocity along the side 
 the tangential-velocity points (length ``ny + 1`` for left/right, ``nx + 1`` for
 bottom/top). Walls hold zeros.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

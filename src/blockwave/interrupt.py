@@ -8,6 +8,7 @@ its checkpoint and ends with ``status: "interrupted"``; the command line then ex
 signal of the same kind meets the previous handler (Ctrl-C twice stops at once). The
 previous handlers are restored when the block ends.
 """
+
 from __future__ import annotations
 
 import signal

@@ -41,7 +41,7 @@ locks to a wall within about a cell.) Then
     μ_c = [(C + χ) μ_w + (1 − C − Σφ_k − χ) μ_a] / (1 − Σφ_k)        elsewhere (its fluid),
     μ_c = μ_a                                        in a cell all solid yet not rigid (between two bodies).
 
-What each rule does to settling, bouncing and passing bodies: docs/measurements/bodies.md.
+What each rule does to settling, bouncing and passing bodies: docs/measurements.md.
 
 Staggered values (Harlow & Welch 1965):
 
@@ -60,6 +60,7 @@ Staggered values (Harlow & Welch 1965):
   is the exact wall shear ``μ_w (u − U)/(h/2)`` of a wall through the corner between
   the face velocity h/2 away and the body's, h away from it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -104,8 +105,9 @@ def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=
         rigid = _rigid_cells(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
         if solid.owner is not None and rigid.any():  # without rigid cells, none to part
             rigid = _bodies_apart(rigid, solid.owner, solid.obstacle)
-        mu_c = _rigid_or_fluid_viscosity(water_fraction, solid.bodies, solid.obstacle, solid.mu_sum, rigid,
-                                         air.viscosity, water.viscosity)
+        mu_c = _rigid_or_fluid_viscosity(
+            water_fraction, solid.bodies, solid.obstacle, solid.mu_sum, rigid, air.viscosity, water.viscosity
+        )
     return Materials(
         rho_c=rho_c,
         mu_c=mu_c,

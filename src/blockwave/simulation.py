@@ -50,6 +50,7 @@ same steps with the same numbers as one that never stopped; only ``time.end`` ma
 change. SIGINT or SIGTERM (:mod:`blockwave.interrupt`) finish the current step, write
 the checkpoint and end the run with ``status: "interrupted"``.
 """
+
 from __future__ import annotations
 
 import functools
@@ -64,18 +65,19 @@ import numpy as np
 from .bodies.collision.contact_model import ContactModel
 from .bodies.ensemble import Ensemble
 from .bodies.solids import SolidField
-from .constants import BODY_CELL_FRACTION, time_tolerance
 from .case import Case
+from .constants import BODY_CELL_FRACTION, time_tolerance
 from .flow.differential import hydrostatic_pressure
 from .flow.scheme import flow_scheme
 from .flow.state import FaceForcing, FlowState
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
 from .interrupt import StopOnSignals
-from .materials import Materials, Phase, mix, x_face_mean, y_face_mean
+from .materials import Materials, Phase, mix
 from .output.checkpoint import FILE_NAME as CHECKPOINT_FILE
 from .output.checkpoint import check_restartable, read_checkpoint, write_checkpoint
 from .output.recorder import Recorder
 from .output.runfolder import case_file
+from .run_checks import Divergence, check_time_step, check_velocity, speed_limit
 from .vof.advect import CFL_MAX, advect, max_cfl
 from .vof.capacity import redistribute_excess
 
@@ -97,10 +99,6 @@ class StepReport:
 Observer = Callable[["Simulation", StepReport], None]
 
 
-class Divergence(RuntimeError):
-    """The run left the physical range; the message says why and where."""
-
-
 class Simulation:
     """A case, its state and its time loop (``Simulation(case).run()``)."""
 
@@ -116,15 +114,20 @@ class Simulation:
         self.scheme = flow_scheme(case.solver, self.grid, self.boundary)
         self.out_dir = Path(out_dir) if out_dir is not None else Path("out") / case.name
         self.quiet = quiet
-        self.ensemble = Ensemble(case, self.grid, self.water.viscosity, case.time.dt_initial or case.time.dt_max,
-                                 penalised=self.scheme.penalises_bodies)
+        self.ensemble = Ensemble(
+            case,
+            self.grid,
+            self.water.viscosity,
+            case.time.dt_initial or case.time.dt_max,
+            penalised=self.scheme.penalises_bodies,
+        )
         self.contacts = ContactModel(case, self.grid, self.ensemble) if self.ensemble.count else None
         self.state = self._initial_state()
         self.wet = bool(np.any(self.state.water > 0.0))  # no water: one fluid, no interface to track
         self.timings = {"assembly": 0.0, "factorisation": 0.0, "iterations": 0.0, "vof": 0.0, "bodies": 0.0}
         self.moved_water = 0.0
         self.water_inflow = np.zeros(1)  # net water volume in through open sides
-        self.speed_limit = self._speed_limit()
+        self.speed_limit = speed_limit(case, self.boundary, self.ensemble.state.V)
         self.stalled_steps = 0  # consecutive steps the scheme's pressure iteration did not converge
         self.wall_seconds = 0.0  # of the earlier parts of a restarted run
         self.stopped_by: int | None = None  # the signal that interrupted the run
@@ -134,7 +137,7 @@ class Simulation:
         self._wall_start = time.perf_counter()
 
     @classmethod
-    def restart(cls, run_dir: Path | str, overrides=(), quiet: bool = False) -> "Simulation":
+    def restart(cls, run_dir: Path | str, overrides=(), quiet: bool = False) -> Simulation:
         """The run in ``run_dir``, at its checkpoint, with the case of its ``case.toml``
         (``overrides``: only ``time.end`` may differ from the checkpoint's case)."""
         folder = Path(run_dir)
@@ -149,11 +152,20 @@ class Simulation:
 
     def state_dict(self, recorder: Recorder, wall_seconds: float) -> dict:
         """Everything that evolves, by owner (``recorder``: the run's; ``wall_seconds`` so far)."""
-        accumulators = {"moved_water": self.moved_water, "water_inflow": self.water_inflow.copy(),
-                        "wall_seconds": wall_seconds, "stalled_steps": self.stalled_steps, "timings": dict(self.timings)}
-        return {"flow": self.state.state_dict(), "simulation": accumulators, "ensemble": self.ensemble.state_dict(),
-                "contacts": self.contacts.state_dict() if self.contacts is not None else {},
-                "recorder": recorder.state_dict()}
+        accumulators = {
+            "moved_water": self.moved_water,
+            "water_inflow": self.water_inflow.copy(),
+            "wall_seconds": wall_seconds,
+            "stalled_steps": self.stalled_steps,
+            "timings": dict(self.timings),
+        }
+        return {
+            "flow": self.state.state_dict(),
+            "simulation": accumulators,
+            "ensemble": self.ensemble.state_dict(),
+            "contacts": self.contacts.state_dict() if self.contacts is not None else {},
+            "recorder": recorder.state_dict(),
+        }
 
     def load_state_dict(self, saved: dict) -> None:
         """Take the state of a checkpoint; :meth:`run` then continues the run it came from."""
@@ -180,7 +192,7 @@ class Simulation:
         v = np.zeros((grid.nx, grid.ny + 1))
         self._apply_inflow(u, v)
         self.current_materials = materials = self.materials(water, solid)
-        self._set_body_velocities(u, v, solid, materials)
+        self.ensemble.give_motion_to_faces(u, v, solid, materials.rho_u, materials.rho_v)
         p = hydrostatic_pressure(grid, self.boundary, materials.rho_v, self.gravity[1])
         return FlowState(u=u, v=v, p=p, water=water)
 
@@ -194,32 +206,6 @@ class Simulation:
             v[:, 0] = normal[BOTTOM]
         if kinds[TOP] == INFLOW:
             v[:, -1] = normal[TOP]
-
-    def _set_body_velocities(self, u: np.ndarray, v: np.ndarray, solid: SolidField, materials: Materials) -> None:
-        """Initial velocity and spin of each body given to its mass on every face it touches:
-        a face whose density rho_f holds the body mass m_k = f_k rho_k (f_k the body's face
-        fraction, the mean of the two cells', as in the face density) takes the
-        mass-weighted mean ``(m_k U_k + (rho_f - m_k) u_fluid) / rho_f``, so that the
-        faces carry exactly each body's momentum M U and the fluid's, rim faces included
-        (the rigid cells, :mod:`blockwave.materials`, then take the momentum-weighted mean)."""
-        state, density = self.ensemble.state, self.ensemble.density
-        (xu, yu), (xv, yv) = self.grid.u_points(), self.grid.v_points()
-        for k, footprint in enumerate(solid.footprints):
-            fraction = np.zeros((self.grid.nx, self.grid.ny))
-            fraction[footprint.window] = footprint.values
-            share_u = np.minimum(x_face_mean(fraction) * density[k] / materials.rho_u, 1.0)
-            share_v = np.minimum(y_face_mean(fraction) * density[k] / materials.rho_v, 1.0)
-            (cx, cy), (bu, bv), spin = state.X[k], state.V[k], state.omega[k]
-            u += share_u * (bu - spin * (yu - cy) - u)
-            v += share_v * (bv + spin * (xv - cx) - v)
-
-    def _speed_limit(self) -> float:
-        """A speed no physical flow of this case reaches (100 × the largest scale)."""
-        size = max(self.case.domain.size)
-        free_fall = np.sqrt(2.0 * np.linalg.norm(self.gravity) * size)
-        inflow = max((float(np.max(np.abs(a))) for a in self.boundary.normal if a.size), default=0.0)
-        bodies = float(np.max(np.hypot(*self.ensemble.state.V.T), initial=0.0))
-        return 100.0 * max(free_fall, inflow, bodies, 1.0)
 
     def materials(self, water: np.ndarray, solid: SolidField) -> Materials:
         return mix(self.grid, water, self.air, self.water, solid)
@@ -247,7 +233,10 @@ class Simulation:
         """The interface's limits: the CFL number on the fluid speed, and free fall from rest."""
         state, case_time = self.state, self.case.time
         bounds = []
-        for speed, size in ((float(np.max(np.abs(state.u))), self.grid.dx), (float(np.max(np.abs(state.v))), self.grid.dy)):
+        for speed, size in (
+            (float(np.max(np.abs(state.u))), self.grid.dx),
+            (float(np.max(np.abs(state.v))), self.grid.dy),
+        ):
             if speed > 0.0:
                 bounds.append(case_time.cfl * size / speed)
         g = self.gravity_magnitude
@@ -258,11 +247,11 @@ class Simulation:
     def advance(self, dt: float) -> StepReport:
         """One step of size dt, committed."""
         solid, materials = self.solid, self.current_materials
-        self._check_dt(dt)
+        check_time_step(dt, self.case.time.end, self.state.t)
         brinkman = self.ensemble.brinkman(materials.rho_u, materials.rho_v, dt)
         drive = self._collision_forces(solid, dt)
         result = self._flow_step(materials, brinkman, drive, dt)
-        self._check_velocity(result.u, result.v)
+        check_velocity(self.grid, result.u, result.v, self.speed_limit, self.state.t, self.state.step + 1)
         started = time.perf_counter()
         applied = None if drive is None else (drive.body_force, drive.body_torque)
         self.ensemble.advance(solid, result.u, result.v, dt, self.gravity, brinkman, applied, rigid=materials.rigid)
@@ -280,10 +269,17 @@ class Simulation:
         sub_steps = max(1, math.ceil(max_cfl(result.u, result.v, dt, self.grid) / CFL_MAX))
         water = self.state.water
         for sub_step in range(sub_steps):  # the sweep order alternates from the step's parity
-            water = advect(water, result.u, result.v, dt / sub_steps, self.grid, self.boundary.kinds,
-                           self.state.step + sub_step,
-                           capacity=solid.room,  # the room the fluxes saw: the solids at tⁿ
-                           boundary_inflow=self.water_inflow)
+            water = advect(
+                water,
+                result.u,
+                result.v,
+                dt / sub_steps,
+                self.grid,
+                self.boundary.kinds,
+                self.state.step + sub_step,
+                capacity=solid.room,  # the room the fluxes saw: the solids at tⁿ
+                boundary_inflow=self.water_inflow,
+            )
         water, moved = redistribute_excess(water, room, self.grid)
         self.moved_water += moved
         self.timings["vof"] += time.perf_counter() - started
@@ -324,33 +320,6 @@ class Simulation:
         state.step += 1
         state.dt = dt
 
-    def _check_dt(self, dt: float) -> None:
-        if dt <= time_tolerance(self.case.time.end):
-            raise Divergence(f"time step collapsed to {dt:.3e} s at t = {self.state.t:.6g} s")
-
-    def _check_velocity(self, u: np.ndarray, v: np.ndarray) -> None:
-        for name, component in (("u", u), ("v", v)):
-            if not np.max(np.abs(component)) <= self.speed_limit:  # a NaN fails it too
-                self._diverged(name, component)
-
-    def _diverged(self, name: str, component: np.ndarray) -> None:
-        """Raise the Divergence of the worst face of a velocity component: its first NaN,
-        else its first infinity, else its first largest |value|."""
-        worst = np.unravel_index(np.argmax(np.abs(np.nan_to_num(component, nan=np.inf))), component.shape)
-        value = component[worst]
-        x, y = self._location(name, worst)
-        raise Divergence(
-            f"|{name}| = {abs(value):.3e} m/s (limit {self.speed_limit:.3g}) at face {tuple(int(k) for k in worst)}"
-            f" (x = {x:.4g} m, y = {y:.4g} m), t = {self.state.t:.6g} s, step {self.state.step + 1}"
-        )
-
-    def _location(self, name: str, index) -> tuple[float, float]:
-        i, j = index
-        grid = self.grid
-        if name == "u":
-            return i * grid.dx, (j + 0.5) * grid.dy
-        return (i + 0.5) * grid.dx, j * grid.dy
-
     # --------------------------------------------------------------------- run
     def observe(self, observer: Observer, every: int = 1) -> None:
         """Call ``observer(simulation, report)`` after every ``every``-th committed step of
@@ -373,8 +342,11 @@ class Simulation:
         else:
             recorder.resume(self._resumed_recorder, self.state)
         self._wall_start = time.perf_counter()
-        observers = [(recorder.after_step, 1), (functools.partial(self._checkpoint_if_due, recorder), 1),
-                     *self._observers]
+        observers = [
+            (recorder.after_step, 1),
+            (functools.partial(self._checkpoint_if_due, recorder), 1),
+            *self._observers,
+        ]
         status, reason = "ok", ""
         with StopOnSignals() as stop:
             try:
@@ -384,16 +356,28 @@ class Simulation:
                 status, reason = "diverged", str(error)
             if status == "ok" and stop.signal is not None:
                 self.stopped_by = stop.signal
-                status, reason = "interrupted", (
-                    f"{stop.name} received: stopped after step {self.state.step} at t = {self.state.t:.6g} s;"
-                    f" continue with: blockwave run --restart {self.out_dir}")
+                status, reason = (
+                    "interrupted",
+                    (
+                        f"{stop.name} received: stopped after step {self.state.step} at t = {self.state.t:.6g} s;"
+                        f" continue with: blockwave run --restart {self.out_dir}"
+                    ),
+                )
             elif status == "ok" and self._ended_by is not None:
                 reason = self._ended_by
             if status != "diverged":  # before finish: a restart takes back what finish adds
                 self._write_checkpoint(recorder)
             wall = self.wall_seconds + time.perf_counter() - self._wall_start
-            return recorder.finish(self.state, self.solid, status, reason, wall, self.timings, self.moved_water,
-                                   float(self.water_inflow[0]))
+            return recorder.finish(
+                self.state,
+                self.solid,
+                status,
+                reason,
+                wall,
+                self.timings,
+                self.moved_water,
+                float(self.water_inflow[0]),
+            )
 
     def _running(self, stop: StopOnSignals) -> bool:
         end = self.case.time.end
@@ -413,7 +397,7 @@ class Simulation:
                 f" for {self.stalled_steps} steps (last {report.max_div * report.dt:.3e}) at t = {self.state.t:.6g} s"
             )
 
-    def _checkpoint_if_due(self, recorder: Recorder, simulation: "Simulation", report: StepReport) -> None:
+    def _checkpoint_if_due(self, recorder: Recorder, simulation: Simulation, report: StepReport) -> None:
         if recorder.checkpoint_due(self.state.t):
             self._write_checkpoint(recorder)
 

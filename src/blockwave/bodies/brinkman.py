@@ -26,6 +26,7 @@ the fluid on the obstacle, from the velocities of the implicit solve in which λ
 The coefficients live with the bodies rather than with the flow: they are a rule on an
 obstacle's exact cell fractions, the flow only adds the λ it is given to its diagonal.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -72,18 +73,22 @@ def brinkman_coefficients(
       on every side (the outer face of a cut cell is closed although the solid does not
       reach it).
 
-    The two rules on the DFG 2D-1 cylinder: docs/measurements/bodies.md.
+    The two rules on the DFG 2D-1 cylinder: docs/measurements.md.
     """
     if obstacle_fraction.shape != (grid.nx, grid.ny):
         raise ValueError(f"obstacle fraction must be {(grid.nx, grid.ny)}, got {obstacle_fraction.shape}")
     if np.shape(rho_u) != (grid.nx + 1, grid.ny) or np.shape(rho_v) != (grid.nx, grid.ny + 1):
-        raise ValueError(f"face densities must be {(grid.nx + 1, grid.ny)} and {(grid.nx, grid.ny + 1)},"
-                         f" got {np.shape(rho_u)} and {np.shape(rho_v)}")
+        raise ValueError(
+            f"face densities must be {(grid.nx + 1, grid.ny)} and {(grid.nx, grid.ny + 1)},"
+            f" got {np.shape(rho_u)} and {np.shape(rho_v)}"
+        )
     if faces == "touch":  # one pass, no temporaries: the ensemble calls it every step
         chi = np.ascontiguousarray(obstacle_fraction, dtype=np.float64)
         strength, dt = float(strength), float(dt)
-        return (_touch_coefficients(chi, np.ascontiguousarray(rho_u, dtype=np.float64), strength, dt, 0),
-                _touch_coefficients(chi, np.ascontiguousarray(rho_v, dtype=np.float64), strength, dt, 1))
+        return (
+            _touch_coefficients(chi, np.ascontiguousarray(rho_u, dtype=np.float64), strength, dt, 0),
+            _touch_coefficients(chi, np.ascontiguousarray(rho_v, dtype=np.float64), strength, dt, 1),
+        )
     if faces == "mean":
         chi_u, chi_v = face_fractions(obstacle_fraction)
         return strength * chi_u * rho_u / dt, strength * chi_v * rho_v / dt
@@ -109,23 +114,21 @@ def _touch_coefficients(chi, rho, strength, dt, axis):
     return lam
 
 
-def brinkman_force(
-    grid: Grid, lam_u: np.ndarray, lam_v: np.ndarray, u: np.ndarray, v: np.ndarray
-) -> np.ndarray:
+def brinkman_force(grid: Grid, lam_u: np.ndarray, lam_v: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Force (2,) of the fluid on the Brinkman-penalised obstacles, N per unit depth:
     ``F = Σ_f λ_f u_f dV`` over x faces (F_x) and y faces (F_y), with (u, v) the velocities
     of the implicit solve that used ``λ`` (the penalisation term ``−λ u`` takes this momentum
     out of the fluid; its reaction acts on the obstacle)."""
     dv = grid.cell_area
-    return np.array([
-        _weighted_sum(np.ascontiguousarray(lam_u, dtype=np.float64), np.ascontiguousarray(u, dtype=np.float64), dv),
-        _weighted_sum(np.ascontiguousarray(lam_v, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64), dv),
-    ])
+    return np.array(
+        [
+            _weighted_sum(np.ascontiguousarray(lam_u, dtype=np.float64), np.ascontiguousarray(u, dtype=np.float64), dv),
+            _weighted_sum(np.ascontiguousarray(lam_v, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64), dv),
+        ]
+    )
 
 
-def brinkman_torque(
-    grid: Grid, lam_u: np.ndarray, lam_v: np.ndarray, u: np.ndarray, v: np.ndarray, centre
-) -> float:
+def brinkman_torque(grid: Grid, lam_u: np.ndarray, lam_v: np.ndarray, u: np.ndarray, v: np.ndarray, centre) -> float:
     """Torque about ``centre`` (2,) of the force of :func:`brinkman_force`, N m per unit depth:
     ``T = Σ_f r × λ_f u_f dV``, the lever arm ``x_f − c_x`` of a y face and ``−(y_f − c_y)``
     of an x face."""

@@ -23,6 +23,7 @@ rest does not divide by zero and a tiny rigid speed does not make round-off look
 deformation. Pass ``velocity_floor`` for another case scale (e.g. the inflow speed of a
 channel).
 """
+
 from __future__ import annotations
 
 import math
@@ -139,8 +140,9 @@ def deformation(
     floor = np.sqrt(gravity * R) if velocity_floor is None else per_body(velocity_floor, n)
     D = np.zeros(n)
     for k, fp in enumerate(footprints):
-        normal, cells, shear, corners = _window_strain(u, v, np.ascontiguousarray(fp.values, dtype=np.float64),
-                                                       fp.i0, fp.j0, grid.dx, grid.dy)
+        normal, cells, shear, corners = _window_strain(
+            u, v, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, grid.dx, grid.dy
+        )
         if cells <= 0.0:
             raise ValueError(f"body {k + 1} covers no cell of the grid")
         D[k] = math.sqrt(normal / cells + (shear / corners if corners > 0.0 else 0.0))

@@ -19,6 +19,7 @@ Fixed obstacles are held at rest by an implicit Brinkman term λ_f u on the face
 reaches (Angot, Bruneau & Fabrie 1999; the face rule is in
 :func:`.brinkman.brinkman_coefficients`); the force on them is ``Σ λ_f u_f dV``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -26,7 +27,7 @@ import numpy as np
 from ..grid import Grid
 from .brinkman import brinkman_coefficients, brinkman_force, brinkman_torque
 from .deformation import deformation
-from .footprint import Footprint, rigid_motion
+from .footprint import Footprint, face_fractions, rigid_motion
 from .loads import momentum_balance_force
 from .penalty import DEFORMATION_TOLERANCE, START_RATIO, PenaltyViscosity
 from .rasterise import rasterise
@@ -63,13 +64,16 @@ class Ensemble:
             radius=np.array([shape.bounding_radius for shape in self.shapes]),
             mass=self.density * area,
             inertia=self.density * polar,
-            restitution=np.array([default_e if b.restitution is None else b.restitution for b in case.body], dtype=float),
+            restitution=np.array(
+                [default_e if b.restitution is None else b.restitution for b in case.body], dtype=float
+            ),
         )
         # the projection scheme makes the bodies rigid after each solve (flow.projection): no penalty
         self.penalised = penalised
         mu_start = self._start_viscosity(fluid_viscosity, first_dt) if self.penalised else fluid_viscosity
-        self.penalty = PenaltyViscosity(fluid_viscosity, n_bodies=self.count, tolerance=DEFORMATION_TOLERANCE,
-                                        mu_start=mu_start)
+        self.penalty = PenaltyViscosity(
+            fluid_viscosity, n_bodies=self.count, tolerance=DEFORMATION_TOLERANCE, mu_start=mu_start
+        )
         obstacles = [Placement(*_shape_of(entry), entry.angle) for entry in case.obstacle]
         self.obstacle_count = len(obstacles)
         self.obstacle_centres = np.array([placement.center for placement in obstacles], dtype=float).reshape(-1, 2)
@@ -102,9 +106,16 @@ class Ensemble:
         """What evolves (for a checkpoint): the bodies' poses and motion, the penalty's
         adaptive state, and the last measured loads (logged in bodies.csv)."""
         state = self.state
-        return {"X": state.X.copy(), "V": state.V.copy(), "angle": state.angle.copy(), "omega": state.omega.copy(),
-                "penalty": self.penalty.state_dict(), "last_force": self.last_force.copy(),
-                "last_torque": self.last_torque.copy(), "last_deformation": self.last_deformation.copy()}
+        return {
+            "X": state.X.copy(),
+            "V": state.V.copy(),
+            "angle": state.angle.copy(),
+            "omega": state.omega.copy(),
+            "penalty": self.penalty.state_dict(),
+            "last_force": self.last_force.copy(),
+            "last_torque": self.last_torque.copy(),
+            "last_deformation": self.last_deformation.copy(),
+        }
 
     def load_state_dict(self, saved: dict) -> None:
         state = self.state
@@ -131,8 +142,28 @@ class Ensemble:
         cs, rho_sum, mu_sum = solid_properties(self.grid, footprints, self.density, self.penalty.viscosity)
         ident = np.where(self._obstacle_cells, self._obstacle_ids, body_ident)
         fraction = np.minimum(cs + self._obstacle_fraction, 1.0)
-        return SolidField(fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints,
-                          owners(cs.shape, footprints))
+        return SolidField(
+            fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints, owners(cs.shape, footprints)
+        )
+
+    def give_motion_to_faces(self, u: np.ndarray, v: np.ndarray, solid: SolidField, rho_u, rho_v) -> None:
+        """Give each body's velocity and spin to its mass on every face it touches, in place:
+        a face whose density rho_f holds the body mass m_k = f_k rho_k (f_k the body's face
+        fraction, the mean of the two cells', as in the face density) takes the mass-weighted
+        mean ``(m_k U_k + (rho_f - m_k) u_fluid) / rho_f``, so that the faces carry exactly each
+        body's momentum M U and the fluid's, rim faces included (the rigid cells,
+        :mod:`blockwave.materials`, then take the momentum-weighted mean)."""
+        state, grid = self.state, self.grid
+        (_, yu), (xv, _) = grid.u_points(), grid.v_points()
+        for k, footprint in enumerate(solid.footprints):
+            fraction = np.zeros((grid.nx, grid.ny))
+            fraction[footprint.window] = footprint.values
+            chi_u, chi_v = face_fractions(fraction)
+            share_u = np.minimum(chi_u * self.density[k] / rho_u, 1.0)
+            share_v = np.minimum(chi_v * self.density[k] / rho_v, 1.0)
+            (cx, cy), (bu, bv), spin = state.X[k], state.V[k], state.omega[k]
+            u += share_u * (bu - spin * (yu - cy) - u)
+            v += share_v * (bv + spin * (xv - cx) - v)
 
     def brinkman(self, rho_u: np.ndarray, rho_v: np.ndarray, dt: float) -> list[tuple[np.ndarray, np.ndarray]]:
         """Face coefficients (λ_u, λ_v) of each obstacle; their sum holds all of them at rest."""
@@ -145,8 +176,18 @@ class Ensemble:
             self.last_force[row] = brinkman_force(self.grid, lam_u, lam_v, u, v)
             self.last_torque[row] = brinkman_torque(self.grid, lam_u, lam_v, u, v, self.obstacle_centres[k])
 
-    def advance(self, solid: SolidField, u: np.ndarray, v: np.ndarray, dt: float, gravity: np.ndarray,
-                brinkman: list[tuple[np.ndarray, np.ndarray]], applied=None, *, rigid: np.ndarray) -> None:
+    def advance(
+        self,
+        solid: SolidField,
+        u: np.ndarray,
+        v: np.ndarray,
+        dt: float,
+        gravity: np.ndarray,
+        brinkman: list[tuple[np.ndarray, np.ndarray]],
+        applied=None,
+        *,
+        rigid: np.ndarray,
+    ) -> None:
         """Take the bodies' motion from the new flow, move them, measure forces and deformation.
 
         ``applied``: (force (n, 2), torque (n,)) of the collision drives during the step,
@@ -161,11 +202,11 @@ class Ensemble:
             cores = [footprint.within(rigid) for footprint in solid.footprints]
             U, omega = rigid_motion(self.grid, u, v, cores, state.X)
             applied_force, applied_torque = (None, None) if applied is None else applied
-            force, torque = momentum_balance_force(state.mass, state.inertia, state.V, U, state.omega, omega, dt, gravity,
-                                                   applied_force, applied_torque)
+            force, torque = momentum_balance_force(
+                state.mass, state.inertia, state.V, U, state.omega, omega, dt, gravity, applied_force, applied_torque
+            )
             floor = VELOCITY_FLOOR * np.sqrt(np.linalg.norm(gravity) * state.radius) + 1e-12
-            _, relative = deformation(self.grid, u, v, cores, U, omega, state.radius,
-                                      velocity_floor=floor)
+            _, relative = deformation(self.grid, u, v, cores, U, omega, state.radius, velocity_floor=floor)
             if self.penalised:
                 self.penalty.update_all(relative)
             self.last_deformation = relative

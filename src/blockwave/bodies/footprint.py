@@ -33,8 +33,9 @@ body clear of the domain edge the two are the same sums (summation by parts,
 cells are equal), and they differ only on the domain faces. About ``X`` rather than the
 discrete centroid (where ``L = 0``) the fit still returns ``U`` at ``X``; it recovers any
 rigid field to round-off, at any position and angle, and is second-order accurate for
-smooth non-rigid fields (docs/measurements/bodies.md).
+smooth non-rigid fields (docs/measurements.md).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -280,8 +281,9 @@ def rigid_motion(
             on_u, on_v = chi_u[fp.u_faces] > 0.0, chi_v[fp.v_faces] > 0.0
             if not (on_u.any() and on_v.any()):
                 raise ValueError(f"body {k + 1} covers no face of the grid")
-            U[k, 0], U[k, 1], omega[k] = rigid_face_fit(u, v, chi_u, chi_v, on_u, on_v, fp.i0, fp.j0,
-                                                        grid.dx, grid.dy, X[k, 0], X[k, 1])
+            U[k, 0], U[k, 1], omega[k] = rigid_face_fit(
+                u, v, chi_u, chi_v, on_u, on_v, fp.i0, fp.j0, grid.dx, grid.dy, X[k, 0], X[k, 1]
+            )
             continue
         # the cells' sums and NumPy's solve: the penalised scheme's numbers, bit for bit
         m = rigid_cell_moments(u, v, values, fp.i0, fp.j0, grid.dx, grid.dy, X[k, 0], X[k, 1])

@@ -15,6 +15,7 @@ volume forces, is the fluid's force on it:
 
 at the cell centres (:func:`integrate_over_bodies`). Per unit depth: N/m and N.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -61,8 +62,9 @@ def integrate_over_bodies(
     force = np.zeros((len(footprints), 2))
     torque = np.zeros(len(footprints))
     for k, fp in enumerate(footprints):
-        m = _window_integrals(fx, fy, np.ascontiguousarray(fp.values, dtype=np.float64),
-                              fp.i0, fp.j0, grid.dx, grid.dy, X[k, 0], X[k, 1])
+        m = _window_integrals(
+            fx, fy, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, grid.dx, grid.dy, X[k, 0], X[k, 1]
+        )
         force[k] = m[:2]
         torque[k] = m[2]
     return force, torque
@@ -100,4 +102,3 @@ def momentum_balance_force(
     force = m[:, None] * dV / dt - m[:, None] * g[None, :] - B
     torque = inertia * dw / dt - TB
     return force, torque
-

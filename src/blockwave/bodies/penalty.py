@@ -25,6 +25,7 @@ Controller (:class:`PenaltyViscosity`), the paper's criterion after Ducassou et 
   oscillate with the flow, and a constant matrix coefficient lets the flow solver reuse
   its factorisation / preconditioner between steps.
 """
+
 from __future__ import annotations
 
 import logging
@@ -116,12 +117,16 @@ class PenaltyViscosity:
             self.viscosity[k] = min(before * self.factor, self.mu_max)
             if before >= self.mu_max and not self.capped[k]:
                 self.capped[k] = True
-                log.warning("body %d: deformation %.3g above tolerance %.3g at mu_max %.3g",
-                            k + 1, d, self.tolerance, self.mu_max)
+                log.warning(
+                    "body %d: deformation %.3g above tolerance %.3g at mu_max %.3g",
+                    k + 1,
+                    d,
+                    self.tolerance,
+                    self.mu_max,
+                )
         self.steps[k] += 1
         self.log.append(DeformationRecord(int(self.steps[k]), k + 1, d, before, float(self.viscosity[k])))
-        log.debug("body %d: relative deformation %.3g, mu_s %.3g -> %.3g",
-                  k + 1, d, before, self.viscosity[k])
+        log.debug("body %d: relative deformation %.3g, mu_s %.3g -> %.3g", k + 1, d, before, self.viscosity[k])
         return self.viscosity
 
     def update_all(self, relative_deformation) -> np.ndarray:

@@ -36,6 +36,7 @@ Identification array (``ident``, int32, 0 = no body, body ``k`` of the list = ``
 In both rules a tie goes to the lower id. ``Cs`` is the sum of the bodies' fractions,
 capped at 1 where bodies overlap.
 """
+
 from __future__ import annotations
 
 import math
@@ -91,8 +92,12 @@ def _disc_cell_fraction(x0, x1, y0, y1, radius):
     far_x, far_y = max(abs(x0), abs(x1)), max(abs(y0), abs(y1))
     if far_x * far_x + far_y * far_y <= radius * radius:
         return 1.0
-    area = (_quadrant_area(x1, y1, radius) - _quadrant_area(x0, y1, radius)
-            - _quadrant_area(x1, y0, radius) + _quadrant_area(x0, y0, radius))
+    area = (
+        _quadrant_area(x1, y1, radius)
+        - _quadrant_area(x0, y1, radius)
+        - _quadrant_area(x1, y0, radius)
+        + _quadrant_area(x0, y0, radius)
+    )
     return min(max(area / ((x1 - x0) * (y1 - y0)), 0.0), 1.0)
 
 
@@ -220,9 +225,7 @@ def _(shape: Polygon, center, angle: float, grid: Grid) -> Footprint:
     return Footprint(i0, j0, _polygon_block(rotated, cx, cy, grid.dx, grid.dy, i0, j0, i1 - i0, j1 - j0))
 
 
-def accumulate_fraction(
-    out: np.ndarray, shape: Disc | Polygon, center, angle: float, grid: Grid
-) -> Footprint:
+def accumulate_fraction(out: np.ndarray, shape: Disc | Polygon, center, angle: float, grid: Grid) -> Footprint:
     """Add the body's fractions into the (nx, ny) array ``out``; return its footprint."""
     footprint = solid_fraction(shape, center, angle, grid)
     out[footprint.window] += footprint.values

@@ -22,6 +22,7 @@ gap between two bodies moving linearly closes (eq. 9).
 :func:`per_body` and :func:`as_centres` turn the arguments of the per-body functions of
 :mod:`blockwave.bodies` (a scalar or one value per body; centres) into these arrays.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields

@@ -28,6 +28,7 @@ time, ids ``a`` and ``b`` (walls -1 left, -2 right, -3 bottom, -4 top; obstacles
 ``n + 1 ...``), the normal from ``a`` to ``b``, and both velocities before and after
 (zero for walls and obstacles).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -105,8 +106,16 @@ class _EventStepper:
             touching = touching_contacts(state, self.pairs, self.box, self.obstacles, self.gap_tol)
             state.V, impacts = resolve_contacts(state.mass, state.V, touching, self.rest_speed)
             self.rows.extend(
-                (t, touching.a[i.contact], touching.b[i.contact], touching.normal[i.contact],
-                 i.va_before, i.vb_before, i.va_after, i.vb_after)
+                (
+                    t,
+                    touching.a[i.contact],
+                    touching.b[i.contact],
+                    touching.normal[i.contact],
+                    i.va_before,
+                    i.vb_before,
+                    i.va_after,
+                    i.vb_after,
+                )
                 for i in impacts
             )
         raise RuntimeError(f"more than {self.max_events} contact events in the step starting at t = {t0}")

@@ -19,6 +19,7 @@ Each shape answers, for world points, whether they are inside (closed set), thei
 distance to its boundary (negative inside) and the closest point of its boundary. Its exact
 cell fractions on the grid are :mod:`.rasterise`'s.
 """
+
 from __future__ import annotations
 
 import math
@@ -127,8 +128,7 @@ class Polygon:
             raise ValueError("polygon vertices must be convex and counter-clockwise")
         if np.hypot(*self.centroid) > 1e-9 * scale:
             raise ValueError(
-                f"polygon vertices must be relative to the centroid (it is at {self.centroid}); "
-                "use Polygon.from_world"
+                f"polygon vertices must be relative to the centroid (it is at {self.centroid}); use Polygon.from_world"
             )
 
     @classmethod
@@ -161,8 +161,7 @@ class Polygon:
     def polar_moment(self) -> float:
         """Polar second moment of area about the centroid (Steger 1996, parallel axes)."""
         p, q = self.vertices, np.roll(self.vertices, -1, axis=0)
-        squares = (p[:, 0] ** 2 + p[:, 0] * q[:, 0] + q[:, 0] ** 2
-                   + p[:, 1] ** 2 + p[:, 1] * q[:, 1] + q[:, 1] ** 2)
+        squares = p[:, 0] ** 2 + p[:, 0] * q[:, 0] + q[:, 0] ** 2 + p[:, 1] ** 2 + p[:, 1] * q[:, 1] + q[:, 1] ** 2
         about_origin = float((_shoelace_terms(p) * squares).sum()) / 12.0
         return about_origin - self.area * float(self.centroid @ self.centroid)
 

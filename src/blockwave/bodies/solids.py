@@ -15,6 +15,7 @@ and the solid density there is the fraction-weighted mean of the bodies'. The fr
 A cell's owner (:func:`owners`) is the body holding the largest fraction of it: the body a
 rigid cell moves with, which the materials keep apart from other bodies' rigid cells.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -88,8 +89,7 @@ def solid_properties(
     rho = np.zeros((grid.nx, grid.ny))
     mu = np.zeros((grid.nx, grid.ny))
     for k, fp in enumerate(footprints):
-        _accumulate(cs, rho, mu, np.ascontiguousarray(fp.values, dtype=np.float64),
-                    fp.i0, fp.j0, rho_k[k], mu_k[k])
+        _accumulate(cs, rho, mu, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0, rho_k[k], mu_k[k])
     _normalise_overlap(cs, rho, mu)
     return cs, rho, mu
 

@@ -6,6 +6,7 @@ language of regions and profiles), :mod:`.regions` (cell fractions of a region),
 :mod:`.sources` (case files and shipped cases), :mod:`.overrides` (``--set key.path=value``),
 :mod:`.errors` (one-line :class:`CaseError`) and :mod:`.writer` (TOML text).
 """
+
 from .errors import CaseError
 from .overrides import apply_overrides
 from .schema import (
@@ -26,7 +27,23 @@ from .sources import shipped_cases
 from .writer import format_value
 
 __all__ = [
-    "Case", "CaseError", "Domain", "Boundaries", "InflowProfile", "Fluid", "WaterRegion", "Physics",
-    "TimeControl", "Solver", "Collision", "Disc", "Polygon", "DiscBody", "PolygonBody", "Output",
-    "shipped_cases", "apply_overrides", "format_value",
+    "Case",
+    "CaseError",
+    "Domain",
+    "Boundaries",
+    "InflowProfile",
+    "Fluid",
+    "WaterRegion",
+    "Physics",
+    "TimeControl",
+    "Solver",
+    "Collision",
+    "Disc",
+    "Polygon",
+    "DiscBody",
+    "PolygonBody",
+    "Output",
+    "shipped_cases",
+    "apply_overrides",
+    "format_value",
 ]

@@ -17,6 +17,7 @@ directly; the problems pydantic finds are translated by :func:`case_error_from`:
 * an unknown key lists the keys allowed in its section;
 * at most :data:`MAX_PROBLEMS_SHOWN` problems are shown, joined by ``; `` on the same line.
 """
+
 from __future__ import annotations
 
 import typing
@@ -164,4 +165,3 @@ def _models_in(annotation) -> list[type[BaseModel]]:
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]
     return [model for argument in typing.get_args(annotation) for model in _models_in(argument)]
-

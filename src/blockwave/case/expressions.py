@@ -22,6 +22,7 @@ Grammar (Python syntax, a subset of it)::
 whose top node is a comparison or a logical operation is *boolean* (a region);
 any other is *numeric* (a profile).
 """
+
 from __future__ import annotations
 
 import ast
@@ -63,15 +64,36 @@ COMPARISONS = {ast.Lt: np.less, ast.Gt: np.greater, ast.LtE: np.less_equal, ast.
 LOGICAL_OPERATORS = {ast.And: np.logical_and, ast.Or: np.logical_or}
 
 REFUSED_OPERATOR_SYMBOLS = {
-    ast.Eq: "==", ast.NotEq: "!=", ast.Is: "is", ast.IsNot: "is not", ast.In: "in", ast.NotIn: "not in",
-    ast.Mod: "%", ast.FloorDiv: "//", ast.MatMult: "@", ast.BitAnd: "&", ast.BitOr: "|", ast.BitXor: "^",
-    ast.LShift: "<<", ast.RShift: ">>", ast.Invert: "~",
+    ast.Eq: "==",
+    ast.NotEq: "!=",
+    ast.Is: "is",
+    ast.IsNot: "is not",
+    ast.In: "in",
+    ast.NotIn: "not in",
+    ast.Mod: "%",
+    ast.FloorDiv: "//",
+    ast.MatMult: "@",
+    ast.BitAnd: "&",
+    ast.BitOr: "|",
+    ast.BitXor: "^",
+    ast.LShift: "<<",
+    ast.RShift: ">>",
+    ast.Invert: "~",
 }
 REFUSED_NODE_NAMES = {
-    ast.Attribute: "attribute access", ast.Subscript: "subscripts", ast.Lambda: "lambda",
-    ast.List: "lists", ast.Tuple: "tuples", ast.Dict: "dictionaries", ast.Set: "sets",
-    ast.IfExp: "if-else", ast.JoinedStr: "f-strings", ast.NamedExpr: "assignment (:=)",
-    ast.Starred: "starred arguments", ast.ListComp: "comprehensions", ast.GeneratorExp: "comprehensions",
+    ast.Attribute: "attribute access",
+    ast.Subscript: "subscripts",
+    ast.Lambda: "lambda",
+    ast.List: "lists",
+    ast.Tuple: "tuples",
+    ast.Dict: "dictionaries",
+    ast.Set: "sets",
+    ast.IfExp: "if-else",
+    ast.JoinedStr: "f-strings",
+    ast.NamedExpr: "assignment (:=)",
+    ast.Starred: "starred arguments",
+    ast.ListComp: "comprehensions",
+    ast.GeneratorExp: "comprehensions",
 }
 
 
@@ -107,7 +129,9 @@ class Expression:
         missing = set(self.variables) - set(arrays)
         if missing:
             raise TypeError(f"expression {self.text!r} needs values for {sorted(missing)}")
-        values = dict(zip(arrays, np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays.values())), strict=True))
+        values = dict(
+            zip(arrays, np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays.values())), strict=True)
+        )
         shape = np.broadcast_shapes(*(v.shape for v in values.values()))
         with np.errstate(all="ignore"):
             result = _evaluate(self.tree, values)

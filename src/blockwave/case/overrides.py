@@ -9,6 +9,7 @@ is checked exactly as one written in the file; a missing table is created, a mis
 of an array of tables is refused (an override does not invent a body), and so is a path
 through a value.
 """
+
 from __future__ import annotations
 
 import tomllib
@@ -75,4 +76,3 @@ def _list_index(container: list, part: str, key: str) -> int:
     if not part.isdigit() or int(part) >= len(container):
         raise CaseError(key, CaseError.NO_VALUE, f"no such entry: there are {len(container)} (indices from 0)")
     return int(part)
-

@@ -13,6 +13,7 @@ faces, or at a multiple of 1/32 of a cell, is exact; a curved one is resolved to
 samples' spacing ``dx / 32``. The samples are evaluated in chunks of at most
 :data:`SAMPLE_POINTS_PER_CHUNK` points, which bounds the memory of a fine grid.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -66,4 +67,3 @@ def _sampled_fraction(region: Expression, grid: Grid, i: np.ndarray, j: np.ndarr
         y = (j[cells, None, None] + offsets[None, None, :]) * grid.dy
         fraction[cells] = region(x=x, y=y).astype(bool).mean(axis=(1, 2))
     return fraction
-

@@ -20,6 +20,7 @@ translated (:mod:`.errors`). :meth:`Case.to_toml` writes the resolved case (:mod
 so that it loads back to an equal case. For the solver a case gives its grid, its boundary
 conditions and its initial water fraction (:mod:`.regions`).
 """
+
 from __future__ import annotations
 
 import copy
@@ -93,9 +94,18 @@ class Boundaries(Section):
         if len(inflow_sides) > 1:
             raise CaseError(inflow_sides[1], "inflow", f"only one side may be inflow ({inflow_sides[0]} already is)")
         if inflow_sides and self.inflow is None:
-            raise CaseError("inflow", CaseError.NO_VALUE, f"required: {inflow_sides[0]} is inflow, give inflow = {{ side = \"{inflow_sides[0]}\", u = \"...\", v = \"...\" }}")
+            raise CaseError(
+                "inflow",
+                CaseError.NO_VALUE,
+                f"required: {inflow_sides[0]} is inflow, give inflow = "
+                f'{{ side = "{inflow_sides[0]}", u = "...", v = "..." }}',
+            )
         if self.inflow is not None and getattr(self, self.inflow.side) != "inflow":
-            raise CaseError("inflow.side", self.inflow.side, f"must name a side of kind inflow ({self.inflow.side} is {getattr(self, self.inflow.side)})")
+            raise CaseError(
+                "inflow.side",
+                self.inflow.side,
+                f"must name a side of kind inflow ({self.inflow.side} is {getattr(self, self.inflow.side)})",
+            )
         return self
 
 
@@ -116,7 +126,7 @@ DEFAULT_FLUIDS = [
 class WaterRegion(Section):
     """Where the water is at t = 0."""
 
-    region: str = Field(description="condition in x, y, e.g. \"x < 0.1 and y < 0.2\"")
+    region: str = Field(description='condition in x, y, e.g. "x < 0.1 and y < 0.2"')
 
     def expression(self) -> Expression:
         return compile_expression(self.region, REGION_VARIABLES, "region")
@@ -124,7 +134,9 @@ class WaterRegion(Section):
     @model_validator(mode="after")
     def _region_is_a_condition(self) -> WaterRegion:
         if not self.expression().is_boolean:
-            raise CaseError("region", self.region, "must be a condition (a comparison, and/or/not), e.g. \"x < 0.1 and y < 0.2\"")
+            raise CaseError(
+                "region", self.region, 'must be a condition (a comparison, and/or/not), e.g. "x < 0.1 and y < 0.2"'
+            )
         return self
 
 
@@ -138,7 +150,12 @@ class TimeControl(Section):
     """How long to run, and the time-step limits."""
 
     end: float = Field(gt=0, description="simulated time in s")
-    cfl: float = Field(default=0.3, gt=0, le=1.0, description="Courant number of the fluid speed (the VOF splits a step into sub-steps of Courant number ≤ 0.5)")
+    cfl: float = Field(
+        default=0.3,
+        gt=0,
+        le=1.0,
+        description="Courant number of the fluid speed (the VOF splits a step into sub-steps of Courant number ≤ 0.5)",
+    )
     dt_max: float = Field(default=1e-3, gt=0, description="largest time step in s")
     dt_initial: float | None = Field(default=None, gt=0, description="first time step in s (≤ dt_max)")
 
@@ -154,16 +171,26 @@ class Solver(Section):
 
     scheme: Literal["augmented-lagrangian", "projection"] = Field(
         default="augmented-lagrangian",
-        description="flow solver: the paper's implicit augmented Lagrangian, or the explicit projection with a multigrid pressure solve",
+        description="flow solver: the paper's implicit augmented Lagrangian, or the explicit projection with a"
+        " multigrid pressure solve",
     )
     tolerance: float = Field(
-        default=DIVERGENCE_TOLERANCE, gt=0, le=1e-3,
-        description="stop of the augmented Lagrangian (or of the projection's multigrid) on max|div u|·dt, the volume change of a cell per step relative to the cell"
+        default=DIVERGENCE_TOLERANCE,
+        gt=0,
+        le=1e-3,
+        description="stop of the augmented Lagrangian (or of the projection's multigrid) on max|div u|·dt,"
+        " the volume change of a cell per step relative to the cell"
         " (the default, blockwave.constants.DIVERGENCE_TOLERANCE, says why it is small enough)",
     )
     max_iterations: int = Field(default=50, ge=1, description="augmented-Lagrangian iterations per step")
-    multigrid_iterations: int = Field(default=100, ge=1, description="projection: multigrid-preconditioned CG iterations per step")
-    augmentation: float = Field(default=1e4, gt=0, description="K in the per-cell augmentation r = K (ρ dx dy / dt + μ), also the pressure step r_p = r")
+    multigrid_iterations: int = Field(
+        default=100, ge=1, description="projection: multigrid-preconditioned CG iterations per step"
+    )
+    augmentation: float = Field(
+        default=1e4,
+        gt=0,
+        description="K in the per-cell augmentation r = K (ρ dx dy / dt + μ), also the pressure step r_p = r",
+    )
     limiter: Literal["van-leer", "upwind"] = Field(default="van-leer", description="convection limiter")
     linear: Literal["pardiso", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
         default="pardiso", description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
@@ -177,10 +204,13 @@ class Collision(Section):
     detection: Literal["array", "distance"] = Field(default="distance", description="contact detection")
     zone_cells: int = Field(default=2, ge=1, description="width of the contact zone in cells")
     distance_margin: float = Field(default=0.0, ge=0, description="extra gap in m counted as contact")
-    clearance: float = Field(default=0.0, ge=0, description="m the contacts keep between a body and a wall or "
-                             "obstacle, twice that between two bodies; 0: two cells (a fixed length keeps the "
-                             "contacts' geometry when the grid is refined)")
-
+    clearance: float = Field(
+        default=0.0,
+        ge=0,
+        description="m the contacts keep between a body and a wall or "
+        "obstacle, twice that between two bodies; 0: two cells (a fixed length keeps the "
+        "contacts' geometry when the grid is refined)",
+    )
 
 
 class Output(Section):
@@ -192,7 +222,8 @@ class Output(Section):
     frames: bool = Field(default=False, description="write frames/*.png")
     movie: bool = Field(default=False, description="write movie.mp4 at the end (drawn from the field snapshots)")
     checkpoint_every: float | None = Field(
-        default=None, gt=0, description="s of simulated time between checkpoints (checkpoint.h5; always one at the end)")
+        default=None, gt=0, description="s of simulated time between checkpoints (checkpoint.h5; always one at the end)"
+    )
 
 
 def _placement_error(section: str, index: int, solid: Disc | Polygon, allowed: str) -> CaseError:
@@ -230,7 +261,7 @@ class Case(Section):
     @classmethod
     def _air_and_water(cls, fluids: list[Fluid]) -> list[Fluid]:
         if sorted(fluid.name for fluid in fluids) != ["air", "water"]:
-            raise ValueError("must be exactly two [[fluid]] tables, named \"air\" and \"water\"")
+            raise ValueError('must be exactly two [[fluid]] tables, named "air" and "water"')
         return fluids
 
     @model_validator(mode="after")
@@ -260,17 +291,24 @@ class Case(Section):
 
     def _check_water_region(self) -> None:
         if self.water is not None and not region_holds_any(self.water.expression(), self.grid()):
-            raise CaseError("water.region", self.water.region, "holds no water inside the domain; omit [water] for a dry case")
+            raise CaseError(
+                "water.region", self.water.region, "holds no water inside the domain; omit [water] for a dry case"
+            )
 
     def check_runnable(self) -> None:
         """Refuse combinations that are valid key by key but cannot run together."""
         if self.output.movie and not self.output.fields:
-            raise CaseError("output.movie", True, "needs output.fields = true (the movie is drawn from the field snapshots)")
+            raise CaseError(
+                "output.movie", True, "needs output.fields = true (the movie is drawn from the field snapshots)"
+            )
         if 0.0 < self.collision.clearance < 1.5 * max(self.grid().dx, self.grid().dy):
             cell = max(self.grid().dx, self.grid().dy)
-            raise CaseError("collision.clearance", self.collision.clearance,
-                            f"at least 1.5 cells ({1.5 * cell:.4g} m on this grid) or 0: penalised bodies lock to a"
-                            " wall within about one cell")
+            raise CaseError(
+                "collision.clearance",
+                self.collision.clearance,
+                f"at least 1.5 cells ({1.5 * cell:.4g} m on this grid) or 0: penalised bodies lock to a"
+                " wall within about one cell",
+            )
 
     # ------------------------------------------------------------ loading
     @classmethod
@@ -334,7 +372,9 @@ class Case(Section):
         inflow = self.boundary.inflow
         values = inflow.expression(component)(**{inflow.variable: points}).astype(float)
         if not np.all(np.isfinite(values)):
-            raise CaseError(f"boundary.inflow.{component}", getattr(inflow, component), "is not finite everywhere on the side")
+            raise CaseError(
+                f"boundary.inflow.{component}", getattr(inflow, component), "is not finite everywhere on the side"
+            )
         return values
 
     def water_fraction(self, grid: Grid) -> np.ndarray:
@@ -348,4 +388,3 @@ class Case(Section):
         if self.water is None:
             return np.zeros((grid.nx, grid.ny))
         return region_fraction(self.water.expression(), grid)
-

@@ -6,6 +6,7 @@ refuses unknown keys (a misspelt key is an error, not a silent default), convert
 (``"0.1"`` is not a number, ``1`` is not ``true``), refuses infinite and NaN numbers, and
 validates its defaults like given values.
 """
+
 from __future__ import annotations
 
 from typing import Annotated

@@ -16,6 +16,7 @@ refused). A clockwise list (``A < 0``) is stored reversed. The body's centre is 
 centroid, and ``angle`` turns the polygon about it. A moving body adds its density, initial
 velocity and spin, and may override the case's coefficient of restitution.
 """
+
 from __future__ import annotations
 
 import math

@@ -7,6 +7,7 @@ file is read as such, whatever its name; otherwise it must be a shipped name. Th
 parsed as TOML v1.0.0 by :mod:`tomllib`, whose syntax errors become one
 :class:`~blockwave.case.errors.CaseError` line with the line and column.
 """
+
 from __future__ import annotations
 
 import re
@@ -43,7 +44,8 @@ def read_source(source: str | Path) -> tuple[str, str]:
     if str(source) in shipped:
         return shipped[str(source)].read_text(encoding="utf-8"), f"{source}.toml"
     raise CaseError(
-        "case", str(source),
+        "case",
+        str(source),
         f"no such case file, and not a shipped case (shipped: {', '.join(sorted(shipped)) or 'none'})",
     )
 
@@ -58,4 +60,3 @@ def parse_toml(text: str, origin: str = "case") -> dict:
         place = f"line {where[1]}, column {where[2]}" if where else "end of file"
         reason = re.sub(r"\s*\(at [^)]*\)$", "", message)
         raise CaseError(f"{origin}: {place}", CaseError.NO_VALUE, f"invalid TOML ({reason})") from None
-

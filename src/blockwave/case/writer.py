@@ -9,6 +9,7 @@ strings (a subset of TOML's basic strings, with DEL escaped as TOML requires); l
 ``[...]`` and dicts as inline tables ``{ key = value }``. The same spelling names values in
 :class:`~blockwave.case.errors.CaseError` lines.
 """
+
 from __future__ import annotations
 
 import json

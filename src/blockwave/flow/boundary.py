@@ -16,6 +16,7 @@ unknown it mirrors), by the side kinds of :mod:`blockwave.grid`:
 The padded layout carries two ghost layers per side, ``U[i + 2, j + 2] = u(i, j)``, as far as
 the four-point lines of the limited face values reach beyond a control volume.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -124,7 +125,8 @@ def pad(x, bc, U, V):
     :func:`resolve_v`, line by line. Dirichlet faces take their prescribed value, lines beyond
     the normal boundary faces are copies (zero normal gradient) and the ghosts across the
     tangential sides mirror the lines inside (:func:`_mirror`)."""
-    # u and v stay two loops: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
+    # u and v stay two loops: both sweep columns (j innermost, contiguous); a column of
+    # u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny, kinds, normal, tangential = bc
     n_u = (nx + 1) * ny
     left, right = is_dirichlet(X_AXIS, 0, bc), is_dirichlet(X_AXIS, nx, bc)

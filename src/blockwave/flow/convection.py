@@ -23,6 +23,7 @@ at a time; each CV adds the terms of the faces it lies behind and subtracts thos
 it lies in front of, twice a half CV's x-face term (``2/dx`` against ``1/dx``: exact in
 binary).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -111,8 +112,13 @@ def _line_corrections(X, coefficients, i, back, along_i, limiter, out):
     for j in range(out.size):
         b = j + 2
         out[j] = coefficients[1, i, j] * face_correction(
-            coefficients[0, i, j], X[a + back * di, b + back * dj], X[a + (back + 1) * di, b + (back + 1) * dj],
-            X[a + (back + 2) * di, b + (back + 2) * dj], X[a + (back + 3) * di, b + (back + 3) * dj], limiter)
+            coefficients[0, i, j],
+            X[a + back * di, b + back * dj],
+            X[a + (back + 1) * di, b + (back + 1) * dj],
+            X[a + (back + 2) * di, b + (back + 2) * dj],
+            X[a + (back + 3) * di, b + (back + 3) * dj],
+            limiter,
+        )
 
 
 @njit(cache=True, error_model="numpy")
@@ -121,7 +127,8 @@ def _u_corrections(U, u_x, u_y, bc, limiter, out):
     adds the face terms of the faces it lies behind (east, north) and subtracts those of the
     faces it lies in front of (west, south), twice those of a half CV's x-face; the two columns
     of x-faces alternate in one buffer."""
-    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
+    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of
+    # u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny = bc[0], bc[1]
     x_faces = np.zeros((2, ny))
     corners = np.empty(ny + 1)
@@ -129,7 +136,7 @@ def _u_corrections(U, u_x, u_y, bc, limiter, out):
         west, east = x_faces[(i + 1) % 2], x_faces[i % 2]
         if i < nx:
             _line_corrections(U, u_x, i, -1, True, limiter, east)
-        row = out[i * ny:(i + 1) * ny]
+        row = out[i * ny : (i + 1) * ny]
         if is_dirichlet(X_AXIS, i, bc):
             row[:] = 0.0
             continue
@@ -160,7 +167,7 @@ def _v_corrections(V, v_x, v_y, bc, limiter, out):
         west, east = x_faces[i % 2], x_faces[(i + 1) % 2]
         _line_corrections(V, v_x, i + 1, -2, True, limiter, east)
         _line_corrections(V, v_y, i, -1, False, limiter, centres)
-        row = out[n_u + i * (ny + 1):n_u + (i + 1) * (ny + 1)]
+        row = out[n_u + i * (ny + 1) : n_u + (i + 1) * (ny + 1)]
         for j in range(1, ny):
             row[j] = -(east[j] - west[j] + centres[j] - centres[j - 1])
         row[0] = -(east[0] - west[0] + 2.0 * centres[0]) if bottom else 0.0

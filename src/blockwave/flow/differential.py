@@ -11,6 +11,7 @@ Conservative finite volumes on the staggered grid of Harlow & Welch (1965, Phys.
   y-face exactly, ``(p_j - p_{j-1})/dy = rho_v g_y``; the same face density multiplies gravity
   in the momentum balance, so still water stays still to round-off.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -37,7 +38,8 @@ def divergence(grid: Grid, u: np.ndarray, v: np.ndarray, out: np.ndarray | None 
 
 @njit(cache=True, error_model="numpy")
 def _gradient_kernel(p, bc, dx, dy, g):
-    # u and v stay two loops: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
+    # u and v stay two loops: both sweep columns (j innermost, contiguous); a column of
+    # u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny = bc[0], bc[1]
     n_u = (nx + 1) * ny
     gu, gv = g[:n_u].reshape((nx + 1, ny)), g[n_u:].reshape((nx, ny + 1))

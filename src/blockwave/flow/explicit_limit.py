@@ -18,8 +18,9 @@ face and ``rho_f`` its face density. :func:`explicit_time_step` is the largest d
 The viscous rate takes rho_f for rho*, which differs from it only across an interface, where
 rho* >= (1 - sum_in nu_k) rho_f and the CFL step is far below this bound. For water and air
 the viscous bound lies far above the CFL step; it sets the step of viscous single-fluid cases
-(docs/measurements/flow.md).
+(docs/measurements.md).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -35,7 +36,9 @@ VISCOUS_SAFETY = 0.5  # of the forward-Euler limit rho_f / d_f
 @njit(cache=True)
 def _viscous_rate(rho_u, rho_v, mu_c, mu_k, dx, dy):
     """max over faces of d_f / rho_f, d_f the diagonal of the viscous operator (1/s)."""
-    return _faces_viscous_rate(rho_v, mu_c, mu_k, 0, 1, dy, dx, _faces_viscous_rate(rho_u, mu_c, mu_k, 1, 0, dx, dy, 0.0))
+    return _faces_viscous_rate(
+        rho_v, mu_c, mu_k, 0, 1, dy, dx, _faces_viscous_rate(rho_u, mu_c, mu_k, 1, 0, dx, dy, 0.0)
+    )
 
 
 @njit(cache=True, inline="always")
@@ -48,8 +51,9 @@ def _faces_viscous_rate(rho, mu_c, mu_k, di, dj, h, h_across, worst):
         for j in range(ny + dj):
             along = i if di else j
             normal = (mu_c[i, j] if along < size else 0.0) + (mu_c[i - di, j - dj] if along > 0 else 0.0)
-            d = (2.0 * normal / (h * h) * (1.0 if 0 < along < size else 2.0)
-                 + (mu_k[i, j] + mu_k[i + dj, j + di]) / (h_across * h_across))
+            d = 2.0 * normal / (h * h) * (1.0 if 0 < along < size else 2.0) + (mu_k[i, j] + mu_k[i + dj, j + di]) / (
+                h_across * h_across
+            )
             worst = max(worst, d / rho[i, j])
     return worst
 
@@ -82,8 +86,9 @@ def explicit_time_step(grid: Grid, boundary: Boundary, state: FlowState, materia
     viscous term within :data:`VISCOUS_SAFETY` of its forward-Euler limit, and both together
     within the positivity of forward Euler, ``dt (convective + viscous rate) <= 1``."""
     convective = _convective_rate(_f64(state.u), _f64(state.v), grid.dx, grid.dy, np.asarray(boundary.kinds) == OPEN)
-    viscous = _viscous_rate(_f64(materials.rho_u), _f64(materials.rho_v), _f64(materials.mu_c),
-                            _f64(materials.mu_corner), grid.dx, grid.dy)
+    viscous = _viscous_rate(
+        _f64(materials.rho_u), _f64(materials.rho_v), _f64(materials.mu_c), _f64(materials.mu_corner), grid.dx, grid.dy
+    )
     bounds = [np.inf]
     if convective > 0.0:
         bounds.append(cfl / convective)
@@ -92,7 +97,6 @@ def explicit_time_step(grid: Grid, boundary: Boundary, state: FlowState, materia
     if convective + viscous > 0.0:
         bounds.append(1.0 / (convective + viscous))
     return min(bounds)
-
 
 
 def _f64(a):

@@ -1,7 +1,8 @@
 """One time step of the augmented-Lagrangian (Uzawa) Navier-Stokes solver.
 
-Scheme of the paper, eq. (4) with the signs corrected in DESIGN.md (implicit Euler,
-convection linearised about u^n): within a step, for k = 0, 1, ...::
+Scheme of the paper, eq. (4) (implicit Euler, convection linearised about u^n; the paper
+prints wrong signs on grad p and on the stress divergence, the equations below are the
+physics): within a step, for k = 0, 1, ...::
 
     A u^{k+1} = rho_f u^n/dt - G p^k + f + DC(u^k)
     p^{k+1}   = p^k - r div u^{k+1}
@@ -32,7 +33,7 @@ density dominates (by ``1/(1 + K)`` when viscosity does), so the slowest, domain
 modes set the count and it grows like (N^2/K) on refinement. Larger K costs round-off
 and, because the deferred correction is iterated along with Uzawa, fewer correction
 sweeps per step; K = 1e4 is the default (iteration counts against K:
-docs/measurements/flow.md). The pressure update uses ``r_p = r``, inside the range
+docs/measurements.md). The pressure update uses ``r_p = r``, inside the range
 0 < r_p < 2 r in which Uzawa on the augmented Lagrangian converges for uniform r (Fortin &
 Glowinski).
 
@@ -41,6 +42,7 @@ fluxes of the deferred correction (:class:`~blockwave.flow.convection.Convection
 and the factorisation; per iteration: one solve, the correction of the iterate, ``G p``,
 ``D u`` and the pressure update, written into buffers kept for the step.
 """
+
 from __future__ import annotations
 
 import math
@@ -118,8 +120,15 @@ def _uzawa_update(div, r, p):
     return largest
 
 
-def al_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
-            dt: float, settings: ALSettings | None = None) -> StepResult:
+def al_step(
+    grid: Grid,
+    boundary: Boundary,
+    state: FlowState,
+    materials: Materials,
+    forcing: FaceForcing,
+    dt: float,
+    settings: ALSettings | None = None,
+) -> StepResult:
     """Advance (u, v, p) of ``state`` by one implicit step of length dt (see module docstring).
 
     ``materials``: rho_u, rho_v, mu_c and mu_corner of t^n; ``forcing``: the body force on
@@ -160,8 +169,9 @@ def al_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materia
         max_div = _uzawa_update(divergence(grid, *grid.unpack(x), div), r, p)
         converged = max_div * dt <= settings.tolerance
     u, v = grid.unpack(x)
-    return StepResult(u.copy(), v.copy(), p, iterations, max_div, converged,
-                      t_assembly, t_factor, time.perf_counter() - start)
+    return StepResult(
+        u.copy(), v.copy(), p, iterations, max_div, converged, t_assembly, t_factor, time.perf_counter() - start
+    )
 
 
 class AugmentedLagrangianScheme:
@@ -181,9 +191,17 @@ class AugmentedLagrangianScheme:
     @classmethod
     def from_solver(cls, solver, grid: Grid, boundary: Boundary) -> AugmentedLagrangianScheme:
         """The scheme of a case's ``[solver]`` section (``case.solver``)."""
-        return cls(grid, boundary, ALSettings(tolerance=solver.tolerance, max_iterations=solver.max_iterations,
-                                              augmentation=solver.augmentation, limiter=solver.limiter,
-                                              backend=solver.linear))
+        return cls(
+            grid,
+            boundary,
+            ALSettings(
+                tolerance=solver.tolerance,
+                max_iterations=solver.max_iterations,
+                augmentation=solver.augmentation,
+                limiter=solver.limiter,
+                backend=solver.linear,
+            ),
+        )
 
     @property
     def tolerance(self) -> float:
@@ -195,6 +213,5 @@ class AugmentedLagrangianScheme:
     def step(self, state: FlowState, materials: Materials, forcing: FaceForcing, dt: float) -> StepResult:
         return al_step(self.grid, self.boundary, state, materials, forcing, dt, self.settings)
 
-    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials,
-                          dt: float) -> StepResult:
+    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials, dt: float) -> StepResult:
         return result

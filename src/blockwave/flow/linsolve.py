@@ -36,8 +36,9 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
   as the GMRES preconditioner, rebuilt every step.
 
 The speeds of the backends, and the solvers measured and not offered (algebraic multigrid,
-UMFPACK): docs/measurements/flow.md.
+UMFPACK): docs/measurements.md.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -57,7 +58,7 @@ REUSE_KRYLOV_MAX = 10  # GMRES iterations with old factors before "superlu-reuse
 ILU_KRYLOV_MAX = 200
 ILU_DROP_TOLERANCE = 1e-5
 ILU_FILL_FACTOR = 20
-# iparm[0] = 1: own settings; [1] = 2: METIS; [7] = 1: one refinement step (docs/measurements/flow.md);
+# iparm[0] = 1: own settings; [1] = 2: METIS; [7] = 1: one refinement step (docs/measurements.md);
 # [9] = 13: pivot perturbation 1e-13 (MKL's default for mtype 11); [10] = 0, [12] = 0: no scaling, no weighted
 # matching. MKL computes those two from the matrix values in the analysis (phase 11), which runs once per pattern,
 # so the factors would depend on the first step's values and a restarted run would leave the uninterrupted one in
@@ -112,9 +113,17 @@ def _gmres(matrix: csr_matrix, b: np.ndarray, x0, preconditioner, max_iterations
         size = np.linalg.norm(residual)
         if size <= target:
             return x, count[0], True
-        correction, _ = gmres(matrix, residual, rtol=max(target / size, KRYLOV_PASS_REDUCTION), atol=0.0,
-                              restart=max_iterations - count[0], maxiter=1, M=operator, callback=tally,
-                              callback_type="pr_norm")
+        correction, _ = gmres(
+            matrix,
+            residual,
+            rtol=max(target / size, KRYLOV_PASS_REDUCTION),
+            atol=0.0,
+            restart=max_iterations - count[0],
+            maxiter=1,
+            M=operator,
+            callback=tally,
+            callback_type="pr_norm",
+        )
         x += correction
     return x, count[0], np.linalg.norm(b - matrix @ x) <= target
 
@@ -166,10 +175,19 @@ class Pardiso:
         mkl, int32 = self._mkl, ctypes.POINTER(ctypes.c_int32)
         ia, ja = matrix.indptr.astype(np.int32) + 1, matrix.indices.astype(np.int32) + 1
         self._pattern = (matrix.indptr.copy(), matrix.indices.copy())
-        self._arguments = (ia, ja, mkl.pt.ctypes.data_as(ctypes.POINTER(mkl._pt_type[0])), ctypes.c_int32(1),
-                           ctypes.c_int32(mkl.mtype), ctypes.c_int32(matrix.shape[0]), ia.ctypes.data_as(int32),
-                           ja.ctypes.data_as(int32), mkl.perm.ctypes.data_as(int32), mkl.iparm.ctypes.data_as(int32),
-                           ctypes.c_int32(mkl.msglvl))
+        self._arguments = (
+            ia,
+            ja,
+            mkl.pt.ctypes.data_as(ctypes.POINTER(mkl._pt_type[0])),
+            ctypes.c_int32(1),
+            ctypes.c_int32(mkl.mtype),
+            ctypes.c_int32(matrix.shape[0]),
+            ia.ctypes.data_as(int32),
+            ja.ctypes.data_as(int32),
+            mkl.perm.ctypes.data_as(int32),
+            mkl.iparm.ctypes.data_as(int32),
+            ctypes.c_int32(mkl.msglvl),
+        )
 
     def _call(self, phase: int, matrix: csr_matrix, b: np.ndarray) -> np.ndarray:
         """``_call_pardiso`` of pypardiso on the bound pattern: b (n,) or (n, nrhs), Fortran order."""
@@ -177,10 +195,24 @@ class Pardiso:
         b = np.asfortranarray(b, dtype=np.float64)
         x = np.zeros_like(b)
         error = ctypes.c_int32(0)
-        self._mkl._mkl_pardiso(pt, ctypes.byref(one), ctypes.byref(one), ctypes.byref(mtype),
-                               ctypes.byref(ctypes.c_int32(phase)), ctypes.byref(n), matrix.data.ctypes.data, ia, ja,
-                               perm, ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])), iparm,
-                               ctypes.byref(msglvl), b.ctypes.data, x.ctypes.data, ctypes.byref(error))
+        self._mkl._mkl_pardiso(
+            pt,
+            ctypes.byref(one),
+            ctypes.byref(one),
+            ctypes.byref(mtype),
+            ctypes.byref(ctypes.c_int32(phase)),
+            ctypes.byref(n),
+            matrix.data.ctypes.data,
+            ia,
+            ja,
+            perm,
+            ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
+            iparm,
+            ctypes.byref(msglvl),
+            b.ctypes.data,
+            x.ctypes.data,
+            ctypes.byref(error),
+        )
         if error.value != 0:
             raise self._error(error.value)
         return np.ascontiguousarray(x)
@@ -244,8 +276,10 @@ class ILUGMRES:
         x, iterations, converged = _gmres(matrix, b, x0, ilu.solve, ILU_KRYLOV_MAX)
         self.krylov_iterations += iterations
         if not converged:
-            raise RuntimeError(f"ILU-preconditioned GMRES did not reach {KRYLOV_RTOL:g} in {ILU_KRYLOV_MAX} iterations;"
-                               " use [solver] linear = \"pardiso\" or \"superlu\"")
+            raise RuntimeError(
+                f"ILU-preconditioned GMRES did not reach {KRYLOV_RTOL:g} in {ILU_KRYLOV_MAX} iterations;"
+                ' use [solver] linear = "pardiso" or "superlu"'
+            )
         return x
 
 

@@ -1,6 +1,7 @@
 """The implicit momentum matrix of the augmented-Lagrangian step, written into CSR arrays.
 
-The operator of the implicit Euler step (the paper's eq. (4) as corrected in DESIGN.md) on
+The operator of the implicit Euler step (the paper's eq. (4), its signs of grad p and of the
+stress divergence corrected) on
 the packed u and v together::
 
     A x = rho_f/dt x + rho_f (u^n . grad) x - div[mu (grad x + grad x^T)] - grad(r div x)
@@ -25,6 +26,7 @@ CV) and the factor (±1) with which a ghost neighbour folds onto the unknown it 
 step computes the 27 terms of every row (:func:`_cv_terms`) and adds them
 into their slots in one fixed order, so that the values are reproducible bit for bit.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -51,7 +53,7 @@ W, S, P, N, E, SW, NW, SE, NE = range(9)
 _U_NEIGHBOURS = ((-1, 0), (0, -1), (0, 0), (0, 1), (1, 0), (-1, 0), (-1, 1), (0, 0), (0, 1))  # (di, dj)
 _V_NEIGHBOURS = ((-1, 0), (0, -1), (0, 0), (0, 1), (1, 0), (0, -1), (0, 0), (1, -1), (1, 0))
 # The neighbour each of the 27 terms of a row multiplies, in the order of :func:`_cv_terms`
-#; the terms are summed into the CSR slots in this order.
+# ; the terms are summed into the CSR slots in this order.
 _U_TERMS = np.array([P, E, P, E, P, E, P, NE, SE, W, P, W, P, P, W, NW, SW, N, P, S, N, P, S, NE, NW, SE, SW])
 _V_TERMS = np.array([P, N, P, N, P, NE, NW, N, P, S, P, S, P, SE, SW, P, S, E, P, W, E, P, W, NE, SE, NW, SW])
 _TERMS = 27
@@ -112,12 +114,12 @@ def _stencil_pattern(bc):
             if b != 0.0:
                 ghosts[row] |= 1 << k
         distinct = np.unique(cols[cols >= 0])
-        indices[first:first + distinct.size] = distinct
+        indices[first : first + distinct.size] = distinct
         indptr[row + 1] = first + distinct.size
         for k in range(9):
             if cols[k] >= 0:
                 slots[row, k] = np.searchsorted(distinct, cols[k])
-    return indptr, indices[:indptr[n]].copy(), slots, scales, ghosts
+    return indptr, indices[: indptr[n]].copy(), slots, scales, ghosts
 
 
 # _u_terms and _v_terms stay two kernels: merged over an axis, the matrix assembly runs 1-2 % slower
@@ -258,9 +260,20 @@ class MomentumOperator:
         grid = self.grid
         data = np.zeros(self.indices.size)
         const = np.empty(self.indptr.size - 1)
-        _fill_csr(self.indptr, self._slots, self._scales, self._ghosts, data, const, boundary_arrays(grid, boundary),
-                  grid.dx, grid.dy, grid.pack(u_n, v_n), *(_f64(a) for a in (rho_u, rho_v, mu_c, mu_corner, r)),
-                  float(dt))
+        _fill_csr(
+            self.indptr,
+            self._slots,
+            self._scales,
+            self._ghosts,
+            data,
+            const,
+            boundary_arrays(grid, boundary),
+            grid.dx,
+            grid.dy,
+            grid.pack(u_n, v_n),
+            *(_f64(a) for a in (rho_u, rho_v, mu_c, mu_corner, r)),
+            float(dt),
+        )
         if penalty is not None:
             data[self.diagonal_slots] += np.where(self.dirichlet, 0.0, penalty)
         n = const.size

@@ -47,10 +47,8 @@ call. The cycle is symmetric, as CG needs:
   the density jumps; the factor 1/2 corrects the too-stiff coarse operator of constant
   interpolation (the over-correction of aggregation, Braess 1995, Numer. Math. 70, 281;
   Blaheta 1986), and CG absorbs the rest (iteration counts, and the transfers and
-  coarse operators measured against these: docs/measurements/flow.md);
-* coarsest level: Cholesky factor of its band matrix (LAPACK ``pbtrf`` through SciPy,
-  cells numbered along the short side), the triangular solves compiled; one cell pinned
-  to 0 when the operator is singular, which keeps the factor symmetric positive definite.
+  coarse operators measured against these: docs/measurements.md);
+* coarsest level: the direct solve of :mod:`blockwave.flow.band_cholesky`.
 
 Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``.
 
@@ -62,6 +60,7 @@ copies); the first sweep pair of each level starts from the zero guess without c
 directions carry one layer of zero ghosts, so the stencils have no boundary branch. The
 kernels are serial: on a shared machine the threads' wake-up costs more than a sweep.
 """
+
 from __future__ import annotations
 
 import time
@@ -70,9 +69,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 from numba.typed import List
-from scipy.linalg import cholesky_banded
 
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Grid
+from .band_cholesky import band_factor, band_solve
 
 SMOOTHING_SWEEPS = 2  # red-black sweeps before and after the coarse correction
 COARSEST_SIDE = 2  # coarsening stops when a side has this many cells or fewer
@@ -88,8 +87,12 @@ def _a_phi(phi, gx, gy, i, j):
     """(A phi)_ij, phi padded by one layer of zeros (``phi[i + 1, j + 1]`` is cell (i, j)):
     the values beyond the domain are 0 without a branch."""
     p = phi[i + 1, j + 1]
-    return (gx[i + 1, j] * (p - phi[i + 2, j + 1]) + gx[i, j] * (p - phi[i, j + 1])
-            + gy[i, j + 1] * (p - phi[i + 1, j + 2]) + gy[i, j] * (p - phi[i + 1, j]))
+    return (
+        gx[i + 1, j] * (p - phi[i + 2, j + 1])
+        + gx[i, j] * (p - phi[i, j + 1])
+        + gy[i, j + 1] * (p - phi[i + 1, j + 2])
+        + gy[i, j] * (p - phi[i + 1, j])
+    )
 
 
 @njit(cache=True)
@@ -129,8 +132,16 @@ def _smooth(phi, b, gx, gy, first, from_zero):
                 continue
             for j in range(start, ny, 2):
                 diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
-                off = 0.0 if zero else (gx[i + 1, j] * phi[i + 2, j + 1] + gx[i, j] * phi[i, j + 1]
-                                        + gy[i, j + 1] * phi[i + 1, j + 2] + gy[i, j] * phi[i + 1, j])
+                off = (
+                    0.0
+                    if zero
+                    else (
+                        gx[i + 1, j] * phi[i + 2, j + 1]
+                        + gx[i, j] * phi[i, j + 1]
+                        + gy[i, j + 1] * phi[i + 1, j + 2]
+                        + gy[i, j] * phi[i + 1, j]
+                    )
+                )
                 phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
 
 
@@ -172,60 +183,6 @@ def _coarse_couplings(gx, gy, cgx, cgy, sx, sy):
             cgy[i >> sx, big_j] += scale_y * gy[i, min(big_j << sy, ny)]
 
 
-# ----------------------------------------------------------------------------- coarsest level
-
-
-@njit(cache=True, inline="always")
-def _band_index(i, j, nx, ny):
-    """The coarsest level's cell number: along the shorter side first (band width = that side)."""
-    return i * ny + j if ny <= nx else j * nx + i
-
-
-@njit(cache=True)
-def _band_matrix(gx, gy, pin):
-    """A of the coarsest level in LAPACK's lower band storage ``ab[k, m] = A[m + k, m]``;
-    cell 0 pinned (identity row and column) if ``pin``."""
-    nx, ny = gy.shape[0], gx.shape[1]
-    width = min(nx, ny)
-    ab = np.zeros((width + 1, nx * ny))
-    for i in range(nx):
-        for j in range(ny):
-            m = _band_index(i, j, nx, ny)
-            ab[0, m] = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
-            for neighbour, coupling, present in ((_band_index(i + 1, j, nx, ny), gx[i + 1, j], i + 1 < nx),
-                                                  (_band_index(i, j + 1, nx, ny), gy[i, j + 1], j + 1 < ny)):
-                if present and not (pin and m == 0):
-                    ab[neighbour - m, m] = -coupling
-    if pin:
-        ab[0, 0] = 1.0
-    return ab
-
-
-@njit(cache=True)
-def _band_solve(factor, rhs, phi, pin):
-    """phi (padded) = A^-1 rhs on the coarsest level from the band Cholesky ``factor``
-    (L in lower band storage): L y = rhs, then L^T x = y."""
-    nx, ny = rhs.shape
-    n, width = nx * ny, factor.shape[0] - 1
-    x = np.empty(n)
-    for i in range(nx):
-        for j in range(ny):
-            x[_band_index(i, j, nx, ny)] = rhs[i, j]
-    if pin:
-        x[0] = 0.0
-    for m in range(n):
-        for k in range(1, min(width, m) + 1):
-            x[m] -= factor[k, m - k] * x[m - k]
-        x[m] /= factor[0, m]
-    for m in range(n - 1, -1, -1):
-        for k in range(1, min(width, n - 1 - m) + 1):
-            x[m] -= factor[k, m] * x[m + k]
-        x[m] /= factor[0, m]
-    for i in range(nx):
-        for j in range(ny):
-            phi[i + 1, j + 1] = x[_band_index(i, j, nx, ny)]
-
-
 # ----------------------------------------------------------------------------- V-cycle and CG
 
 
@@ -242,7 +199,7 @@ def _vcycle(gxs, gys, shifts, rhss, phis, works, factor, pin, sweeps):
             _smooth(phi, rhs, gx, gy, 0, sweep == 0)
         _residual(phi, rhs, gx, gy, works[k])
         _restrict(works[k], rhss[k + 1], shifts[k, 0], shifts[k, 1])
-    _band_solve(factor, rhss[last], phis[last], pin)
+    band_solve(factor, rhss[last], phis[last], pin)
     for k in range(last - 1, -1, -1):
         phi, rhs, gx, gy = phis[k], rhss[k], gxs[k], gys[k]
         _prolong_add(phis[k + 1], phi, shifts[k, 0], shifts[k, 1])
@@ -361,8 +318,13 @@ def level_shapes(nx: int, ny: int, hx: float, hy: float) -> list[tuple[int, int]
 
 def _shifts(shapes: list[tuple[int, int]]) -> np.ndarray:
     """(levels - 1, 2): 1 where a level's side is halved on the next level, else 0."""
-    return np.array([[int(c != f) for f, c in zip(fine, coarse, strict=True)] for fine, coarse in zip(shapes, shapes[1:], strict=False)],
-                    dtype=np.int64).reshape(-1, 2)
+    return np.array(
+        [
+            [int(c != f) for f, c in zip(fine, coarse, strict=True)]
+            for fine, coarse in zip(shapes, shapes[1:], strict=False)
+        ],
+        dtype=np.int64,
+    ).reshape(-1, 2)
 
 
 @dataclass
@@ -408,8 +370,7 @@ class PoissonMultigrid:
         gxs[0][:, :], gys[0][:, :] = self.fine_couplings(beta_u, beta_v)
         for k in range(len(self.shapes) - 1):
             _coarse_couplings(gxs[k], gys[k], gxs[k + 1], gys[k + 1], *self._shifts[k])
-        band = _band_matrix(gxs[-1], gys[-1], self.singular)
-        return cholesky_banded(band, lower=True, check_finite=False)
+        return band_factor(gxs[-1], gys[-1], self.singular)
 
     def operator(self, beta_u, beta_v, phi: np.ndarray) -> np.ndarray:
         """``A phi`` on the finest level (for tests and diagnostics)."""
@@ -418,8 +379,9 @@ class PoissonMultigrid:
         _apply(_padded(phi), gx, gy, out)
         return out
 
-    def solve(self, beta_u, beta_v, b, phi0=None, rtol: float = 1e-10, atol: float = 0.0,
-              max_iterations: int = 100) -> SolveResult:
+    def solve(
+        self, beta_u, beta_v, b, phi0=None, rtol: float = 1e-10, atol: float = 0.0, max_iterations: int = 100
+    ) -> SolveResult:
         """Solve ``A phi = b`` (b: (nx, ny)); beta_u (nx+1, ny), beta_v (nx, ny+1) > 0."""
         started = time.perf_counter()
         factor = self._set_up(beta_u, beta_v)
@@ -429,8 +391,20 @@ class PoissonMultigrid:
             b -= b.mean()
         phi = _padded(np.zeros_like(b) if phi0 is None else phi0)
         limit = max(atol, rtol * _max_abs(b))
-        iterations, residual = _pcg(self._gxs, self._gys, self._shifts, self._rhss, self._phis, self._works, factor,
-                                    self.singular, b, phi, limit, max_iterations)
+        iterations, residual = _pcg(
+            self._gxs,
+            self._gys,
+            self._shifts,
+            self._rhss,
+            self._phis,
+            self._works,
+            factor,
+            self.singular,
+            b,
+            phi,
+            limit,
+            max_iterations,
+        )
         return SolveResult(phi[1:-1, 1:-1].copy(), iterations, residual, residual <= limit, t_setup)
 
 

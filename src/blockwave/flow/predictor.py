@@ -40,6 +40,7 @@ y-faces at the corners, and the other way round for v; the corner shear stress s
 and each CV adds those of the two faces it lies behind and subtracts those of the two it lies
 in front of.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -83,8 +84,12 @@ def _face_terms(w, x0, x1, x2, x3, r1, r2, stress, limiter, time_per_length):
     if limiter != 0:
         courant = min(abs(w) * time_per_length, 1.0)
         correction = w * upwind(w, r1, r2) * (1.0 - courant) * face_correction(w, x0, x1, x2, x3, limiter)
-    return (stress - (into_behind * r2 * rise + correction), stress - (correction - into_front * r1 * rise),
-            _density_flux(into_behind, r2 - r1), _density_flux(into_front, r1 - r2))
+    return (
+        stress - (into_behind * r2 * rise + correction),
+        stress - (correction - into_front * r1 * rise),
+        _density_flux(into_behind, r2 - r1),
+        _density_flux(into_front, r1 - r2),
+    )
 
 
 @njit(cache=True)
@@ -112,8 +117,17 @@ def _centre_faces(X, R, mu_c, i, di, dj, h, dt, limiter, terms, offset):
         b = j + 2
         stress = 2.0 * mu_c[i, j] * (X[a + di, b + dj] - X[a, b]) / h
         terms[0, j + offset], terms[1, j + offset], terms[2, j + offset], terms[3, j + offset] = _face_terms(
-            0.5 * (X[a, b] + X[a + di, b + dj]), X[a - di, b - dj], X[a, b], X[a + di, b + dj],
-            X[a + 2 * di, b + 2 * dj], R[a, b], R[a + di, b + dj], stress, limiter, dt / h)
+            0.5 * (X[a, b] + X[a + di, b + dj]),
+            X[a - di, b - dj],
+            X[a, b],
+            X[a + di, b + dj],
+            X[a + 2 * di, b + 2 * dj],
+            R[a, b],
+            R[a + di, b + dj],
+            stress,
+            limiter,
+            dt / h,
+        )
 
 
 @njit(cache=True, inline="always")
@@ -126,8 +140,17 @@ def _corner_faces(X, T, R, shear, i, di, dj, dt_per_h, limiter, terms):
     for j in range(terms.shape[1]):
         b = j + 2
         terms[0, j], terms[1, j], terms[2, j], terms[3, j] = _face_terms(
-            0.5 * (T[a - dj, b - di] + T[a, b]), X[a - 2 * di, b - 2 * dj], X[a - di, b - dj], X[a, b],
-            X[a + di, b + dj], R[a - di, b - dj], R[a, b], shear[i, j], limiter, dt_per_h)
+            0.5 * (T[a - dj, b - di] + T[a, b]),
+            X[a - 2 * di, b - 2 * dj],
+            X[a - di, b - dj],
+            X[a, b],
+            X[a + di, b + dj],
+            R[a - di, b - dj],
+            R[a, b],
+            shear[i, j],
+            limiter,
+            dt_per_h,
+        )
 
 
 @njit(cache=True, inline="always")
@@ -152,7 +175,8 @@ def _u_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_u, lam_u, dt, limiter, u,
     (corners) of column i. On Dirichlet faces the prescribed normal velocity and rho_f^n;
     the boundary face of a half CV (OPEN) carries nothing (zero normal gradient), and
     p = 0 on it. The two columns of x-faces alternate in one buffer."""
-    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
+    # u and v stay two kernels: both sweep columns (j innermost, contiguous); a column of
+    # u-faces is all boundary or all inner, one of v-faces has a boundary face at each end
     nx, ny, normal = bc[0], bc[1], bc[3]
     x_faces = np.zeros((2, 4, ny))
     corners = np.empty((4, ny + 1))
@@ -164,18 +188,42 @@ def _u_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_u, lam_u, dt, limiter, u,
             east[:] = 0.0
         if is_dirichlet(X_AXIS, i, bc):
             u[i, :] = normal[LEFT if i == 0 else RIGHT, :ny]
-            rho[i, :] = R[i + 2, 2:ny + 2]
+            rho[i, :] = R[i + 2, 2 : ny + 2]
             continue
         _corner_faces(U, V, R, shear, i, 0, 1, dt / dy, limiter, corners)
         if 0 < i < nx:
             for j in range(ny):
-                u[i, j], rho[i, j] = _cv_star(U[i + 2, j + 2], R[i + 2, j + 2], west, east, corners, j, 1.0 / dx,
-                                              1.0 / dy, force_u[i, j], (p[i, j] - p[i - 1, j]) / dx, lam_u[i, j], dt)
+                u[i, j], rho[i, j] = _cv_star(
+                    U[i + 2, j + 2],
+                    R[i + 2, j + 2],
+                    west,
+                    east,
+                    corners,
+                    j,
+                    1.0 / dx,
+                    1.0 / dy,
+                    force_u[i, j],
+                    (p[i, j] - p[i - 1, j]) / dx,
+                    lam_u[i, j],
+                    dt,
+                )
         else:
             for j in range(ny):
                 gradient = ((p[i, j] if i < nx else 0.0) - (p[i - 1, j] if i > 0 else 0.0)) / (0.5 * dx)
-                u[i, j], rho[i, j] = _cv_star(U[i + 2, j + 2], R[i + 2, j + 2], west, east, corners, j, 2.0 / dx,
-                                              1.0 / dy, force_u[i, j], gradient, lam_u[i, j], dt)
+                u[i, j], rho[i, j] = _cv_star(
+                    U[i + 2, j + 2],
+                    R[i + 2, j + 2],
+                    west,
+                    east,
+                    corners,
+                    j,
+                    2.0 / dx,
+                    1.0 / dy,
+                    force_u[i, j],
+                    gradient,
+                    lam_u[i, j],
+                    dt,
+                )
 
 
 @njit(cache=True, error_model="numpy")
@@ -192,19 +240,50 @@ def _v_star(U, V, R, p, shear, bc, dx, dy, mu_c, force_v, lam_v, dt, limiter, v,
         _corner_faces(V, U, R, shear, i + 1, 1, 0, dt / dx, limiter, east)
         _centre_faces(V, R, mu_c, i, 0, 1, dy, dt, limiter, centres, 1)
         for j in range(1, ny):
-            v[i, j], rho[i, j] = _cv_star(V[i + 2, j + 2], R[i + 2, j + 2], west, east, centres, j, 1.0 / dx,
-                                          1.0 / dy, force_v[i, j], (p[i, j] - p[i, j - 1]) / dy, lam_v[i, j], dt)
+            v[i, j], rho[i, j] = _cv_star(
+                V[i + 2, j + 2],
+                R[i + 2, j + 2],
+                west,
+                east,
+                centres,
+                j,
+                1.0 / dx,
+                1.0 / dy,
+                force_v[i, j],
+                (p[i, j] - p[i, j - 1]) / dy,
+                lam_v[i, j],
+                dt,
+            )
         for j, side, dirichlet in ends:
             if dirichlet:
                 v[i, j], rho[i, j] = normal[side, i], R[i + 2, j + 2]
             else:
                 gradient = ((p[i, j] if j < ny else 0.0) - (p[i, j - 1] if j > 0 else 0.0)) / (0.5 * dy)
-                v[i, j], rho[i, j] = _cv_star(V[i + 2, j + 2], R[i + 2, j + 2], west, east, centres, j, 1.0 / dx,
-                                              2.0 / dy, force_v[i, j], gradient, lam_v[i, j], dt)
+                v[i, j], rho[i, j] = _cv_star(
+                    V[i + 2, j + 2],
+                    R[i + 2, j + 2],
+                    west,
+                    east,
+                    centres,
+                    j,
+                    1.0 / dx,
+                    2.0 / dy,
+                    force_v[i, j],
+                    gradient,
+                    lam_v[i, j],
+                    dt,
+                )
 
 
-def predictor(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
-              dt: float, limiter: str = "van-leer") -> tuple[np.ndarray, ...]:
+def predictor(
+    grid: Grid,
+    boundary: Boundary,
+    state: FlowState,
+    materials: Materials,
+    forcing: FaceForcing,
+    dt: float,
+    limiter: str = "van-leer",
+) -> tuple[np.ndarray, ...]:
     """The intermediate velocity and face density (u*, v*, rho_u*, rho_v*) of the module docstring,
     from (u, v, p) of ``state``, the materials and the forcing of the step."""
     u_n, v_n, p_n = state.u, state.v, state.p
@@ -229,7 +308,6 @@ def _penalty_faces(grid: Grid, penalty) -> tuple[np.ndarray, np.ndarray]:
     if penalty is None:
         return np.zeros((grid.nx + 1, grid.ny)), np.zeros((grid.nx, grid.ny + 1))
     return tuple(np.ascontiguousarray(a) for a in grid.unpack(np.asarray(penalty, dtype=np.float64)))
-
 
 
 def _f64(a):

@@ -34,6 +34,7 @@ Time split of the returned :class:`~blockwave.flow.state.StepResult`:
 ``t_factor`` the multigrid set-up (coupling restriction and the coarsest factor),
 ``t_iterations`` the preconditioned CG iterations and the correction.
 """
+
 from __future__ import annotations
 
 import time
@@ -79,8 +80,15 @@ def _multigrid(grid: Grid, kinds: tuple[int, ...]) -> PoissonMultigrid:
 # ----------------------------------------------------------------------------- the step
 
 
-def projection_step(grid: Grid, boundary: Boundary, state: FlowState, materials: Materials, forcing: FaceForcing,
-                    dt: float, settings: ProjectionSettings | None = None) -> StepResult:
+def projection_step(
+    grid: Grid,
+    boundary: Boundary,
+    state: FlowState,
+    materials: Materials,
+    forcing: FaceForcing,
+    dt: float,
+    settings: ProjectionSettings | None = None,
+) -> StepResult:
     """Advance (u, v, p) of ``state`` by one projection step of length dt (module docstring).
 
     Arguments as :func:`blockwave.flow.lagrangian.al_step`; ``iterations`` counts the
@@ -96,14 +104,24 @@ def projection_step(grid: Grid, boundary: Boundary, state: FlowState, materials:
 
     started = time.perf_counter()
     solution = _multigrid(grid, tuple(int(k) for k in boundary.kinds)).solve(
-        beta_u, beta_v, rhs, rtol=0.0, atol=settings.tolerance / dt**2, max_iterations=settings.max_iterations)
+        beta_u, beta_v, rhs, rtol=0.0, atol=settings.tolerance / dt**2, max_iterations=settings.max_iterations
+    )
     gp_u, gp_v = pressure_gradient(grid, boundary, solution.phi)
     u = u_star - dt * beta_u * gp_u
     v = v_star - dt * beta_v * gp_v
     max_div = float(np.max(np.abs(divergence(grid, u, v))))
     t_solve = time.perf_counter() - started - solution.t_setup
-    return StepResult(u, v, np.asarray(state.p, dtype=np.float64) + solution.phi, solution.iterations, max_div,
-                      solution.converged, t_assembly, solution.t_setup, t_solve)
+    return StepResult(
+        u,
+        v,
+        np.asarray(state.p, dtype=np.float64) + solution.phi,
+        solution.iterations,
+        max_div,
+        solution.converged,
+        t_assembly,
+        solution.t_setup,
+        t_solve,
+    )
 
 
 def _inverse_density(grid: Grid, rho_u, rho_v, penalty, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -132,9 +150,13 @@ class ProjectionScheme:
     @classmethod
     def from_solver(cls, solver, grid: Grid, boundary: Boundary) -> ProjectionScheme:
         """The scheme of a case's ``[solver]`` section (``case.solver``)."""
-        return cls(grid, boundary, ProjectionSettings(tolerance=solver.tolerance,
-                                                      max_iterations=solver.multigrid_iterations,
-                                                      limiter=solver.limiter))
+        return cls(
+            grid,
+            boundary,
+            ProjectionSettings(
+                tolerance=solver.tolerance, max_iterations=solver.multigrid_iterations, limiter=solver.limiter
+            ),
+        )
 
     @property
     def tolerance(self) -> float:
@@ -146,18 +168,27 @@ class ProjectionScheme:
     def step(self, state: FlowState, materials: Materials, forcing: FaceForcing, dt: float) -> StepResult:
         return projection_step(self.grid, self.boundary, state, materials, forcing, dt, self.settings)
 
-    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials,
-                          dt: float) -> StepResult:
+    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials, dt: float) -> StepResult:
         """``result`` with the bodies of ``footprints`` (centres ``centres``, (n, 2)) made rigid."""
-        return impose_rigid_motion(self.grid, self.boundary, result, footprints, centres, materials.rho_u,
-                                   materials.rho_v, dt, self.settings)
+        return impose_rigid_motion(
+            self.grid, self.boundary, result, footprints, centres, materials.rho_u, materials.rho_v, dt, self.settings
+        )
 
 
 # ----------------------------------------------------------------------------- rigid bodies
 
 
-def impose_rigid_motion(grid: Grid, boundary: Boundary, step: StepResult, footprints, centres, rho_u, rho_v,
-                        dt: float, settings: ProjectionSettings) -> StepResult:
+def impose_rigid_motion(
+    grid: Grid,
+    boundary: Boundary,
+    step: StepResult,
+    footprints,
+    centres,
+    rho_u,
+    rho_v,
+    dt: float,
+    settings: ProjectionSettings,
+) -> StepResult:
     """The step's velocity with the bodies made rigid (module docstring): the faces each
     body holds at least half of take the rigid motion conserving their momentum, then a
     second projection, with the bodies' faces :data:`RIGID_CONDUCTANCE` times harder to
@@ -182,17 +213,29 @@ def impose_rigid_motion(grid: Grid, boundary: Boundary, step: StepResult, footpr
     beta_u = np.where(rigid_u, RIGID_CONDUCTANCE, 1.0) / _f64(rho_u)
     beta_v = np.where(rigid_v, RIGID_CONDUCTANCE, 1.0) / _f64(rho_v)
     solution = _multigrid(grid, tuple(int(k) for k in boundary.kinds)).solve(
-        beta_u, beta_v, -divergence(grid, u, v) / dt, rtol=0.0, atol=settings.tolerance / dt**2,
-        max_iterations=settings.max_iterations)
+        beta_u,
+        beta_v,
+        -divergence(grid, u, v) / dt,
+        rtol=0.0,
+        atol=settings.tolerance / dt**2,
+        max_iterations=settings.max_iterations,
+    )
     gp_u, gp_v = pressure_gradient(grid, boundary, solution.phi)
     u -= dt * beta_u * gp_u
     v -= dt * beta_v * gp_v
     max_div = float(np.max(np.abs(divergence(grid, u, v))))
-    return StepResult(u, v, step.p, step.iterations + solution.iterations, max_div,
-                    step.converged and solution.converged, step.t_assembly, step.t_factor + solution.t_setup,
-                    step.t_iterations + time.perf_counter() - started - solution.t_setup)
+    return StepResult(
+        u,
+        v,
+        step.p,
+        step.iterations + solution.iterations,
+        max_div,
+        step.converged and solution.converged,
+        step.t_assembly,
+        step.t_factor + solution.t_setup,
+        step.t_iterations + time.perf_counter() - started - solution.t_setup,
+    )
 
 
 def _f64(a):
     return np.ascontiguousarray(a, dtype=np.float64)
-

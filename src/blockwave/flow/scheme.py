@@ -19,6 +19,7 @@ fluid whose viscosity :mod:`blockwave.bodies.penalty` raises (``penalises_bodies
 A third scheme is a module with a class of this interface, added to :data:`SCHEMES` (and to the
 choices of the case's ``[solver] scheme``).
 """
+
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
@@ -52,8 +53,7 @@ class FlowScheme(Protocol):
     def step(self, state: FlowState, materials: Materials, forcing: FaceForcing, dt: float) -> StepResult:
         """(u, v, p) of ``state`` advanced by dt; the boundary values are those of t^n + dt."""
 
-    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials,
-                          dt: float) -> StepResult:
+    def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials, dt: float) -> StepResult:
         """``result`` with the bodies (their footprints and centres, (n, 2)) moving rigidly."""
 
 

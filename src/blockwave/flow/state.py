@@ -7,6 +7,7 @@ t^n (:class:`~blockwave.materials.Materials`: rho_u, rho_v, mu_c, mu_corner) and
 on the faces (:class:`FaceForcing`), and returns a :class:`StepResult`; the time loop then
 advects C with the new velocity and commits both into the :class:`FlowState`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -29,7 +30,12 @@ class FlowState:
     FIELDS = ("u", "v", "p", "water")
 
     def state_dict(self) -> dict:
-        return {**{name: getattr(self, name).copy() for name in self.FIELDS}, "t": self.t, "step": self.step, "dt": self.dt}
+        return {
+            **{name: getattr(self, name).copy() for name in self.FIELDS},
+            "t": self.t,
+            "step": self.step,
+            "dt": self.dt,
+        }
 
     def load_state_dict(self, saved: dict) -> None:
         for name in self.FIELDS:

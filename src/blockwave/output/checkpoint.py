@@ -23,6 +23,7 @@ one-line :class:`RunFolderError` naming the file, what is wrong and what is expe
 is a case that differs from the checkpoint's in anything but ``time.end``
 (:func:`check_restartable`: another grid, other bodies, another solver...).
 """
+
 from __future__ import annotations
 
 import os
@@ -55,8 +56,9 @@ class Checkpoint:
 def write_checkpoint(path: str | os.PathLike, case_text: str, state: dict) -> None:
     """Write ``state`` (owner name → state dict) and the case text to ``path`` atomically."""
     with replacing(path) as temporary, h5py.File(temporary, "w") as handle:
-        handle.attrs.update(format=FORMAT_NAME, version=FORMAT_VERSION,
-                            time=float(state["flow"]["t"]), step=int(state["flow"]["step"]))
+        handle.attrs.update(
+            format=FORMAT_NAME, version=FORMAT_VERSION, time=float(state["flow"]["t"]), step=int(state["flow"]["step"])
+        )
         handle.create_dataset(CASE_DATASET, data=case_text)
         _write_group(handle, state)
 
@@ -65,8 +67,11 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
     """The checkpoint at ``path``; :class:`RunFolderError` if it is missing, foreign or of another version."""
     source = Path(path)
     if not source.is_file():
-        raise RunFolderError("restart", source, "missing; expected the checkpoint a run writes at its end"
-                             " (and every output.checkpoint_every s)")
+        raise RunFolderError(
+            "restart",
+            source,
+            "missing; expected the checkpoint a run writes at its end (and every output.checkpoint_every s)",
+        )
     try:
         with h5py.File(source, "r") as handle:
             _check_format(source, handle.attrs)
@@ -75,18 +80,23 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
             state = {name: _read_group(group) for name, group in handle.items() if name != CASE_DATASET}
             return Checkpoint(case_text, float(attrs["time"]), int(attrs["step"]), state)
     except OSError as error:
-        raise RunFolderError("restart", source, f"not a readable HDF5 file ({error}); expected a blockwave checkpoint") from None
+        raise RunFolderError(
+            "restart", source, f"not a readable HDF5 file ({error}); expected a blockwave checkpoint"
+        ) from None
     except KeyError as error:
         raise RunFolderError("restart", source, f"damaged: {error.args[0]} is missing") from None
 
 
 def _check_format(source: Path, attrs) -> None:
     if attrs.get("format") != FORMAT_NAME:
-        raise RunFolderError("restart", source, f"not a blockwave checkpoint (format {attrs.get('format')!r},"
-                             f" expected {FORMAT_NAME!r})")
+        raise RunFolderError(
+            "restart", source, f"not a blockwave checkpoint (format {attrs.get('format')!r}, expected {FORMAT_NAME!r})"
+        )
     version = int(attrs.get("version", -1))
     if version != FORMAT_VERSION:
-        raise RunFolderError("restart", source, f"format version {version}; this blockwave reads version {FORMAT_VERSION}")
+        raise RunFolderError(
+            "restart", source, f"format version {version}; this blockwave reads version {FORMAT_VERSION}"
+        )
 
 
 def _write_group(group: h5py.Group, data: dict) -> None:
@@ -119,8 +129,12 @@ def check_restartable(case: Case, checkpoint: Checkpoint, path: str | os.PathLik
     difference = _first_difference(saved, given, "")
     if difference is not None:
         key, written, now = difference
-        raise RunFolderError("restart", path, f"written for {key} = {_shown(written)}, but the case has"
-                             f" {_shown(now)}; a restart continues the same case and may change only time.end")
+        raise RunFolderError(
+            "restart",
+            path,
+            f"written for {key} = {_shown(written)}, but the case has"
+            f" {_shown(now)}; a restart continues the same case and may change only time.end",
+        )
     if end < checkpoint.time:
         raise CaseError("time.end", end, f"must be ≥ the checkpoint's time {checkpoint.time:.6g} s")
 

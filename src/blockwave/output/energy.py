@@ -19,7 +19,7 @@ Which potential energy, and why. The potential energy of the water above still w
 ``y − h₀`` from ``h₀`` to ``h₀ + η`` in each column). The column form is the one computed:
 it needs only each column's water volume, which the VOF keeps exactly, while the area form
 with the cell-average C at the cell centre makes an O(dy²) error per surface cell
-(docs/measurements/case-vof-output.md). Splashes and overturning crests count as if stacked on their
+(docs/measurements.md). Splashes and overturning crests count as if stacked on their
 column. ``η_i = Σ_j (C_ij − C_still,ij) dy`` with ``C_still,ij = (1 − Cs_ij) b_j``: the room
 the solids (bodies and obstacles, ``Cs`` at that step) leave in the part ``b_j`` of row j
 below ``h₀``. So a body under water is not counted as a trough, water it pushes up is
@@ -43,11 +43,13 @@ energy at impact against the wave train's energy). Bodies that never reach the w
 do not count. Caveat: the laboratory wave-train energy is measured from gauges away from
 the slide, while ``E_w`` here holds all the water, the flow around a slide still moving
 under water included, and gravity keeps working on a slide after its impact: the ratio
-can exceed 1 (docs/measurements/case-vof-output.md), an upper bound of the laboratory one.
-Also reported: ``E_w,max`` over the slide's largest potential-energy drop during the run (``slide_potential_released``), the efficiency against the released
-potential energy that numerical studies of the whole generation process also quote.
+can exceed 1 (docs/measurements.md), an upper bound of the laboratory one.
+Also reported: ``E_w,max`` over the slide's largest potential-energy drop during the run
+(``slide_potential_released``), the efficiency against the released potential energy that
+numerical studies of the whole generation process also quote.
 Gravity is taken along −y (``g = −g_y``) for the waves.
 """
+
 from __future__ import annotations
 
 import math
@@ -163,13 +165,20 @@ class EnergyBudget:
             "bodies_reaching_water": int(np.count_nonzero(~np.isnan(self.impact_energy))),
             "slide_potential_released": self.released_max,
             "energy_transfer_ratio": self.wave_max / impact if impact > 0.0 else math.nan,
-            "energy_transfer_ratio_potential": self.wave_max / self.released_max if self.released_max > 0.0 else math.nan,
+            "energy_transfer_ratio_potential": self.wave_max / self.released_max
+            if self.released_max > 0.0
+            else math.nan,
         }
 
     def state_dict(self) -> dict:
-        return {"level": self.level, "initial_centres": self.initial_centres.copy(),
-                "impact_energy": self.impact_energy.copy(), "wave_max": self.wave_max,
-                "wave_max_time": self.wave_max_time, "released_max": self.released_max}
+        return {
+            "level": self.level,
+            "initial_centres": self.initial_centres.copy(),
+            "impact_energy": self.impact_energy.copy(),
+            "wave_max": self.wave_max,
+            "wave_max_time": self.wave_max_time,
+            "released_max": self.released_max,
+        }
 
     def load_state_dict(self, saved: dict) -> None:
         self.level = float(saved["level"])

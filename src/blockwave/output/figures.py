@@ -9,6 +9,7 @@ one per snapshot of ``fields.pvd`` (so it needs ``output.fields = true``; the ru
 draws its frames as it goes). A file a figure needs that is missing is one
 :class:`~blockwave.output.runfolder.RunFolderError` line.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -50,13 +51,19 @@ def draw_frames(run_dir: Path, grid: Grid) -> list[Path]:
     for index, (t, snapshot) in enumerate(read_pvd(_needed(run_dir / FIELDS_PVD, "the frames"))):
         cells = read_cell_data(snapshot)
         solid = cells["solid"] if cells["solid"].any() else None
-        drawn.append(write_frame_centred(run_dir / "frames" / f"frame_{index:05d}.png", grid, cells["water"],
-                                         *cells["velocity"], t, solid))
+        drawn.append(
+            write_frame_centred(
+                run_dir / "frames" / f"frame_{index:05d}.png", grid, cells["water"], *cells["velocity"], t, solid
+            )
+        )
     return drawn
 
 
 def _needed(path: Path, figure: str) -> Path:
     if not path.is_file():
-        raise RunFolderError("plot", path, f"missing; {figure} is drawn from it"
-                             + (" (output.fields = true)" if path.name == FIELDS_PVD else ""))
+        raise RunFolderError(
+            "plot",
+            path,
+            f"missing; {figure} is drawn from it" + (" (output.fields = true)" if path.name == FIELDS_PVD else ""),
+        )
     return path

@@ -15,6 +15,7 @@
 * :func:`front_position`: ``front_x`` of ``series.csv``, where the water touching
   the bottom ends (for water spreading in +x, a dam-break front).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -45,8 +46,9 @@ def column_heights(grid: Grid, C: np.ndarray, solid: np.ndarray | None = None) -
     ``solid`` the water column height ``sum_j C[i, j] dy``."""
     heights = C.sum(axis=1)
     if solid is not None:
-        heights = heights + _submerged_solid(np.ascontiguousarray(C, dtype=np.float64),
-                                             np.ascontiguousarray(solid, dtype=np.float64))
+        heights = heights + _submerged_solid(
+            np.ascontiguousarray(C, dtype=np.float64), np.ascontiguousarray(solid, dtype=np.float64)
+        )
     return heights * grid.dy
 
 

@@ -12,6 +12,7 @@ frames to the ffmpeg binary of the ``imageio-ffmpeg`` wheel (set as
 players expect), :data:`MOVIE_FPS` frames per second. The movie is encoded under a
 temporary name and renamed over ``movie.mp4`` when complete.
 """
+
 from __future__ import annotations
 
 import os

@@ -14,6 +14,7 @@ canvas (no pyplot, so no global figure state is shared between calls or with the
 caller), saved under a temporary name and renamed over the target (a redraw never
 leaves half a PNG), and freed when written.
 """
+
 from __future__ import annotations
 
 import csv
@@ -76,8 +77,7 @@ def frame_height_in(grid: Grid) -> float:
 
 
 def _draw_water(ax, grid: Grid, C: np.ndarray, extent: list[float]) -> None:
-    ax.imshow(C.T, origin="lower", extent=extent, cmap="Blues", vmin=0.0, vmax=1.0,
-              interpolation="nearest")
+    ax.imshow(C.T, origin="lower", extent=extent, cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
     if C.min() < 0.5 < C.max():
         ax.contour(grid.xc, grid.yc, C.T, levels=[0.5], colors="black", linewidths=1.0)
 
@@ -97,19 +97,42 @@ def _draw_velocity(ax, grid: Grid, uc: np.ndarray, vc: np.ndarray) -> float:
     X, Y = np.meshgrid(grid.xc[first_x::sx], grid.yc[first_y::sy], indexing="ij")
     spacing = sx * grid.dx
     scale = max_speed / spacing if max_speed > 0.0 else 1.0
-    ax.quiver(X, Y, uc[first_x::sx, first_y::sy], vc[first_x::sx, first_y::sy],
-              angles="xy", scale_units="xy", scale=scale, width=0.002, color="crimson")
+    ax.quiver(
+        X,
+        Y,
+        uc[first_x::sx, first_y::sy],
+        vc[first_x::sx, first_y::sy],
+        angles="xy",
+        scale_units="xy",
+        scale=scale,
+        width=0.002,
+        color="crimson",
+    )
     return max_speed
 
 
-def write_frame(path: str | os.PathLike, grid: Grid, C: np.ndarray, u: np.ndarray, v: np.ndarray,
-                t: float, solid: np.ndarray | None = None) -> Path:
+def write_frame(
+    path: str | os.PathLike,
+    grid: Grid,
+    C: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    t: float,
+    solid: np.ndarray | None = None,
+) -> Path:
     """Write one PNG frame of the state at time ``t`` (s) to ``path``; returns the path."""
     return write_frame_centred(path, grid, C, *cell_centred_velocity(u, v), t, solid)
 
 
-def write_frame_centred(path: str | os.PathLike, grid: Grid, C: np.ndarray, uc: np.ndarray, vc: np.ndarray,
-                        t: float, solid: np.ndarray | None = None) -> Path:
+def write_frame_centred(
+    path: str | os.PathLike,
+    grid: Grid,
+    C: np.ndarray,
+    uc: np.ndarray,
+    vc: np.ndarray,
+    t: float,
+    solid: np.ndarray | None = None,
+) -> Path:
     """:func:`write_frame` from cell-centred velocities (nx, ny), as the field snapshots hold them."""
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)

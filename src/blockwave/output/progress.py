@@ -11,6 +11,7 @@ where cell-steps/s counts the steps since the start of this run (times ``cells``
 left out when ``cells`` is 0) and the ETA assumes the mean simulated-time rate so
 far holds. Closing prints nothing more: the simulation prints its final line.
 """
+
 from __future__ import annotations
 
 import sys
@@ -34,8 +35,17 @@ class Progress:
     restart), so rates and the ETA count only this run's work.
     """
 
-    def __init__(self, t_end: float, enabled: bool = True, *, cells: int = 0, interval: float = 10.0,
-                 t_start: float = 0.0, step_start: int = 0, stream: TextIO | None = None):
+    def __init__(
+        self,
+        t_end: float,
+        enabled: bool = True,
+        *,
+        cells: int = 0,
+        interval: float = 10.0,
+        t_start: float = 0.0,
+        step_start: int = 0,
+        stream: TextIO | None = None,
+    ):
         self.t_end = float(t_end)
         self.enabled = enabled
         self.cells = cells
@@ -48,8 +58,9 @@ class Progress:
         self.bar = self._open_bar() if enabled and self.stream.isatty() else None
 
     def _open_bar(self) -> tqdm:
-        return tqdm(total=self.t_end, initial=self.t_start, file=self.stream, unit="s",
-                    bar_format=BAR_FORMAT, mininterval=0.5)
+        return tqdm(
+            total=self.t_end, initial=self.t_start, file=self.stream, unit="s", bar_format=BAR_FORMAT, mininterval=0.5
+        )
 
     def update(self, t: float, dt: float, step: int) -> None:
         """Report that step ``step`` (of size ``dt``) reached simulated time ``t``."""

@@ -28,6 +28,7 @@ A restart (:meth:`Recorder.resume`) continues a run in its folder from the recor
 the checkpoint and appended to, the snapshot and frame numbering and both schedules go
 on, and nothing is written for the checkpoint's own instant (it was logged already).
 """
+
 from __future__ import annotations
 
 import sys
@@ -47,7 +48,21 @@ from .series import CsvLog, check_log_size, write_json_atomic, write_text_atomic
 from .vtk import FieldWriter, cell_centred_velocity
 
 SERIES_COLUMNS = ["t", "dt", "water_volume", "kinetic_energy", "front_x", "max_div", "iterations", *ENERGY_COLUMNS]
-BODY_COLUMNS = ["t", "id", "x", "y", "angle", "u", "v", "omega", "fx", "fy", "torque", "deformation", "penalty_viscosity"]
+BODY_COLUMNS = [
+    "t",
+    "id",
+    "x",
+    "y",
+    "angle",
+    "u",
+    "v",
+    "omega",
+    "fx",
+    "fy",
+    "torque",
+    "deformation",
+    "penalty_viscosity",
+]
 
 
 def kinetic_energy(grid: Grid, rho_c: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
@@ -94,22 +109,41 @@ class Recorder:
     def resume(self, saved: dict, state) -> None:
         """Continue the run in ``out_dir`` from :meth:`state_dict` ``saved`` at ``state``."""
         write_text_atomic(self.out_dir / "case.toml", self.case.to_toml())
-        self._open_logs({name: CsvLog.resume(self.out_dir / f"{name}.csv", columns, saved["log_sizes"][name])
-                         for name, columns in self._logs().items()})
+        self._open_logs(
+            {
+                name: CsvLog.resume(self.out_dir / f"{name}.csv", columns, saved["log_sizes"][name])
+                for name, columns in self._logs().items()
+            }
+        )
         self.fields = FieldWriter(self.out_dir, self.grid) if self.output.fields else None
         if self.fields is not None:
             self.fields.load_state_dict(saved["fields"])
-        for name in ("next_output_time", "output_index", "initial_volume", "last_snapshot_step", "next_checkpoint_time"):
+        for name in (
+            "next_output_time",
+            "output_index",
+            "initial_volume",
+            "last_snapshot_step",
+            "next_checkpoint_time",
+        ):
             setattr(self, name, saved[name])
         self.energy.load_state_dict(saved["energy"])
-        self.progress = Progress(self.case.time.end, enabled=not self.quiet, cells=self.grid.cells,
-                                 t_start=state.t, step_start=state.step)
+        self.progress = Progress(
+            self.case.time.end, enabled=not self.quiet, cells=self.grid.cells, t_start=state.t, step_start=state.step
+        )
         self.progress.__enter__()
 
     def state_dict(self) -> dict:
         """Schedules, counters, the initial water volume and each log's size in bytes."""
-        saved = {name: getattr(self, name) for name in
-                 ("next_output_time", "output_index", "initial_volume", "last_snapshot_step", "next_checkpoint_time")}
+        saved = {
+            name: getattr(self, name)
+            for name in (
+                "next_output_time",
+                "output_index",
+                "initial_volume",
+                "last_snapshot_step",
+                "next_checkpoint_time",
+            )
+        }
         saved["log_sizes"] = {name: self._open[name].size for name in self._open}
         saved["fields"] = self.fields.state_dict() if self.fields is not None else {"times": []}
         saved["energy"] = self.energy.state_dict()
@@ -169,8 +203,9 @@ class Recorder:
 
     def _record_gauges(self, state, solid) -> None:
         if self.output.gauges:
-            heights = surface_heights(self.grid, state.water, np.asarray(self.output.gauges, dtype=float),
-                                      solid.fraction)
+            heights = surface_heights(
+                self.grid, state.water, np.asarray(self.output.gauges, dtype=float), solid.fraction
+            )
             self.gauges.write([state.t, *heights])
 
     def _record_collisions(self, final: bool = False) -> None:
@@ -185,32 +220,75 @@ class Recorder:
         ensemble = self.ensemble
         bodies = ensemble.state
         for k in range(ensemble.count):
-            self.bodies.write([state.t, k + 1, *bodies.X[k], bodies.angle[k], *bodies.V[k], bodies.omega[k],
-                               *ensemble.last_force[k], ensemble.last_torque[k], ensemble.last_deformation[k],
-                               ensemble.penalty.viscosity[k]])
+            self.bodies.write(
+                [
+                    state.t,
+                    k + 1,
+                    *bodies.X[k],
+                    bodies.angle[k],
+                    *bodies.V[k],
+                    bodies.omega[k],
+                    *ensemble.last_force[k],
+                    ensemble.last_torque[k],
+                    ensemble.last_deformation[k],
+                    ensemble.penalty.viscosity[k],
+                ]
+            )
         for k in range(ensemble.obstacle_count):
             row = ensemble.count + k
-            self.bodies.write([state.t, row + 1, *ensemble.obstacle_centres[k], 0.0, 0.0, 0.0, 0.0,
-                               *ensemble.last_force[row], ensemble.last_torque[row], 0.0, 0.0])
+            self.bodies.write(
+                [
+                    state.t,
+                    row + 1,
+                    *ensemble.obstacle_centres[k],
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    *ensemble.last_force[row],
+                    ensemble.last_torque[row],
+                    0.0,
+                    0.0,
+                ]
+            )
 
     def _snapshot(self, state, solid) -> None:
         if self.fields is not None:
             uc, vc = cell_centred_velocity(state.u, state.v)
-            self.fields.write(state.t, {"p": state.p, "water": state.water, "solid": solid.fraction, "id": solid.ident},
-                              {"velocity": (uc, vc)})
+            self.fields.write(
+                state.t,
+                {"p": state.p, "water": state.water, "solid": solid.fraction, "id": solid.ident},
+                {"velocity": (uc, vc)},
+            )
         if self.output.frames:
             frames = self.out_dir / "frames"
             frames.mkdir(exist_ok=True)
             solid_fraction = solid.fraction if self.ensemble.count + self.ensemble.obstacle_count else None
-            write_frame(frames / f"frame_{self.output_index:05d}.png", self.grid, state.water, state.u, state.v, state.t,
-                        solid=solid_fraction)
+            write_frame(
+                frames / f"frame_{self.output_index:05d}.png",
+                self.grid,
+                state.water,
+                state.u,
+                state.v,
+                state.t,
+                solid=solid_fraction,
+            )
         self.output_index += 1
         self.last_snapshot_step = state.step
         while self.next_output_time <= state.t + time_tolerance(self.case.time.end):
             self.next_output_time += self.output.every
 
-    def finish(self, state, solid, status: str, reason: str, wall: float, timings: dict, moved_water: float,
-               water_inflow: float) -> dict:
+    def finish(
+        self,
+        state,
+        solid,
+        status: str,
+        reason: str,
+        wall: float,
+        timings: dict,
+        moved_water: float,
+        water_inflow: float,
+    ) -> dict:
         self.progress.__exit__(None, None, None)
         if state.step != self.last_snapshot_step:
             self._snapshot(state, solid)
@@ -228,7 +306,8 @@ class Recorder:
             "wall_seconds": wall,
             "cell_steps_per_second": cell_steps / wall if wall > 0 else 0.0,
             "water_volume_error": (volume - self.initial_volume - water_inflow) / self.initial_volume
-            if self.initial_volume else 0.0,
+            if self.initial_volume
+            else 0.0,
             "water_through_boundaries": water_inflow,
             "water_moved_by_bodies": moved_water,
             "status": status,
@@ -238,8 +317,10 @@ class Recorder:
         }
         if self.contacts is not None:
             h = min(self.grid.dx, self.grid.dy)
-            summary["contacts"] = {"max_body_overlap_cells": self.contacts.deepest_overlap / h,
-                                   "max_wall_or_obstacle_penetration_cells": self.contacts.deepest_penetration / h}
+            summary["contacts"] = {
+                "max_body_overlap_cells": self.contacts.deepest_overlap / h,
+                "max_wall_or_obstacle_penetration_cells": self.contacts.deepest_penetration / h,
+            }
         write_json_atomic(self.out_dir / "summary.json", summary)
         self._print_closing_line(summary)
         return summary

@@ -5,6 +5,7 @@ A run writes ``case.toml`` (the resolved case) into its folder first
 DIR`` read the case from there. Any problem with the folder or a file in it is one
 :class:`RunFolderError` line: ``<action> error: <path>: <what is wrong>; <what is expected>``.
 """
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -16,6 +16,7 @@ NumPy scalars and arrays are converted to Python numbers and lists; NaN and
 infinity are written as ``NaN`` / ``Infinity`` (Python's :mod:`json` reads them
 back; strict JSON parsers do not).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -116,8 +117,11 @@ def check_log_size(path: str | os.PathLike, size: int) -> None:
     found = source.stat().st_size if source.is_file() else None
     if found is None or found < size:
         what = "missing" if found is None else f"{found} bytes"
-        raise RunFolderError("restart", source, f"{what}; the checkpoint expects at least {size} bytes"
-                             " (the run's logs must stay as the run left them)")
+        raise RunFolderError(
+            "restart",
+            source,
+            f"{what}; the checkpoint expects at least {size} bytes (the run's logs must stay as the run left them)",
+        )
 
 
 @contextlib.contextmanager

@@ -22,6 +22,7 @@ partial file. A restart gives the writer back its list of snapshots
 ``blockwave plot`` are drawn from them): the XML header gives each ``DataArray``'s name,
 type, components and offset into the appended block.
 """
+
 from __future__ import annotations
 
 import os
@@ -59,8 +60,7 @@ def _slab(name: str, values: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 def pvd_text(entries: list[tuple[float, str]]) -> str:
     """A ParaView collection listing ``(time, relative file)`` entries."""
     datasets = "".join(
-        f'    <DataSet timestep="{float(t)!r}" group="" part="0" file={quoteattr(file)}/>\n'
-        for t, file in entries
+        f'    <DataSet timestep="{float(t)!r}" group="" part="0" file={quoteattr(file)}/>\n' for t, file in entries
     )
     return (
         '<?xml version="1.0"?>\n'
@@ -94,8 +94,12 @@ class FieldWriter:
             data[name] = (_slab(name, ux, shape).astype(float), _slab(name, uy, shape).astype(float), zeros)
         return data
 
-    def write(self, t: float, cell_fields: dict[str, np.ndarray],
-              vectors: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> Path:
+    def write(
+        self,
+        t: float,
+        cell_fields: dict[str, np.ndarray],
+        vectors: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    ) -> Path:
         """Write one snapshot at time ``t`` (s); returns the path of the ``.vtr``.
 
         ``cell_fields`` maps names to (nx, ny) cell arrays; ``vectors`` maps names
@@ -103,8 +107,9 @@ class FieldWriter:
         """
         name = _snapshot_name(len(self.entries))
         partial = self.fields_dir / f".{name}.partial"
-        written = gridToVTK(str(partial), self.grid.xf, self.grid.yf, SLAB_Z,
-                            cellData=self._cell_data(cell_fields, vectors))
+        written = gridToVTK(
+            str(partial), self.grid.xf, self.grid.yf, SLAB_Z, cellData=self._cell_data(cell_fields, vectors)
+        )
         final = self.fields_dir / f"{name}.vtr"
         os.replace(written, final)
         self.entries.append((float(t), f"fields/{name}.vtr"))
@@ -142,15 +147,17 @@ def read_cell_data(path: str | os.PathLike) -> dict[str, np.ndarray]:
     order = "<" if 'byte_order="LittleEndian"' in header else ">"
     extent = re.search(r'WholeExtent="0 (\d+) 0 (\d+)', header)
     nx, ny = int(extent[1]), int(extent[2])
-    cell_header = header[header.index("<CellData"):]
+    cell_header = header[header.index("<CellData") :]
     data = {}
     for name, components, kind, offset in re.findall(
-            r'<DataArray Name="([^"]+)" NumberOfComponents="(\d+)" type="(\w+)" format="appended" offset="(\d+)"',
-            cell_header):
+        r'<DataArray Name="([^"]+)" NumberOfComponents="(\d+)" type="(\w+)" format="appended" offset="(\d+)"',
+        cell_header,
+    ):
         position = start + int(offset)
         count = int(np.frombuffer(raw, dtype=order + "u8", count=1, offset=position)[0])
-        values = np.frombuffer(raw, dtype=order + VTK_TYPES[kind], count=count // np.dtype(VTK_TYPES[kind]).itemsize,
-                               offset=position + 8)
+        values = np.frombuffer(
+            raw, dtype=order + VTK_TYPES[kind], count=count // np.dtype(VTK_TYPES[kind]).itemsize, offset=position + 8
+        )
         per_cell = values.reshape(nx * ny, int(components))
         cells = [per_cell[:, c].reshape((nx, ny), order="F") for c in range(int(components))]
         data[name] = cells[0] if len(cells) == 1 else (cells[0], cells[1])

@@ -5,6 +5,7 @@ Every validation is a module of this package with ``main(argv) -> int`` (0 when 
 registered in :data:`VALIDATIONS`; the test suite runs their quick forms, and
 :mod:`.landslide` holds the acceptance measurements read from a landslide run's folder.
 """
+
 from __future__ import annotations
 
 import importlib

@@ -30,6 +30,7 @@ exact fraction of each face segment inside the case's disc).
     blockwave validate dfg-cylinder --resolutions 10 20 30 40
     blockwave validate dfg-cylinder --resolutions 10 20 --rule mean --out out/validation/dfg-mean
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,7 +39,6 @@ import csv
 import functools
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -55,8 +55,28 @@ BANDS = {"cD": (5.57, 5.59), "cL": (0.0104, 0.0110), "dP": (0.1172, 0.1176)}
 U_MEAN, DIAMETER, DENSITY = 0.2, 0.1, 1.0
 FRONT, BACK = (0.15, 0.2), (0.25, 0.2)
 RULES = ("touch", "mean", "half", "blend", "blend-diag", "segment-blend", "segment-blend-diag")
-COLUMNS = ["D/dx", "nx", "ny", "rule", "steps", "wall_s", "cD", "cL", "dP", "dP_fluid", "err_cD", "err_cL",
-           "err_dP", "err_dP_fluid", "dcD_last", "dcD_last5", "iters_first", "iters_last", "iters_max", "status"]
+COLUMNS = [
+    "D/dx",
+    "nx",
+    "ny",
+    "rule",
+    "steps",
+    "wall_s",
+    "cD",
+    "cL",
+    "dP",
+    "dP_fluid",
+    "err_cD",
+    "err_cL",
+    "err_dP",
+    "err_dP_fluid",
+    "dcD_last",
+    "dcD_last5",
+    "iters_first",
+    "iters_last",
+    "iters_max",
+    "status",
+]
 
 
 def cells_for(resolution: int) -> tuple[int, int]:
@@ -71,7 +91,9 @@ def bilinear(grid, p: np.ndarray, x: float, y: float) -> float:
     fx, fy = x / grid.dx - 0.5, y / grid.dy - 0.5
     i, j = int(math.floor(fx)), int(math.floor(fy))
     a, b = fx - i, fy - j
-    return float((1 - a) * (1 - b) * p[i, j] + a * (1 - b) * p[i + 1, j] + (1 - a) * b * p[i, j + 1] + a * b * p[i + 1, j + 1])
+    return float(
+        (1 - a) * (1 - b) * p[i, j] + a * (1 - b) * p[i + 1, j] + (1 - a) * b * p[i, j + 1] + a * b * p[i + 1, j + 1]
+    )
 
 
 def fluid_side(grid, p: np.ndarray, solid: np.ndarray, x: float, y: float, direction: int) -> float:
@@ -101,6 +123,7 @@ def _blend(chi_f, scale, cap):
 def segment_fractions(grid, centre, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact fraction of each u-face segment (x_i, [y_j, y_j+1]) and v-face segment
     ([x_i, x_i+1], y_j) inside the disc."""
+
     def inside(across, along_lo, h, c_across, c_along):
         half2 = radius**2 - (across - c_across) ** 2
         half = np.sqrt(np.maximum(half2, 0.0))
@@ -109,8 +132,10 @@ def segment_fractions(grid, centre, radius: float) -> tuple[np.ndarray, np.ndarr
 
     xu, yu = grid.u_points()
     xv, yv = grid.v_points()
-    return (inside(xu, yu - 0.5 * grid.dy, grid.dy, centre[0], centre[1]),
-            inside(yv, xv - 0.5 * grid.dx, grid.dx, centre[1], centre[0]))
+    return (
+        inside(xu, yu - 0.5 * grid.dy, grid.dy, centre[0], centre[1]),
+        inside(yv, xv - 0.5 * grid.dx, grid.dx, centre[1], centre[0]),
+    )
 
 
 def _variant(rule: str, viscosity: float, disc=None):
@@ -185,29 +210,47 @@ def measure(resolution: int, out_dir: Path, rule: str = "touch", overrides=()) -
     np.savez_compressed(run_dir / "final.npz", p=p, u=sim.state.u, v=sim.state.v, obstacle=solid)
     cd, cl = scale * float(loads[-1]["fx"]), scale * float(loads[-1]["fy"])
     return {
-        "D/dx": resolution, "nx": nx, "ny": ny, "rule": rule, "steps": summary["steps"], "wall_s": round(wall, 1),
-        "cD": cd, "cL": cl, "dP": dp, "dP_fluid": dp_fluid,
-        "err_cD": cd / REFERENCE["cD"] - 1.0, "err_cL": cl / REFERENCE["cL"] - 1.0,
-        "err_dP": dp / REFERENCE["dP"] - 1.0, "err_dP_fluid": dp_fluid / REFERENCE["dP"] - 1.0,
-        "dcD_last": relative_change(cd_series, 1), "dcD_last5": relative_change(cd_series, 5),
-        "iters_first": iterations[0], "iters_last": iterations[-1], "iters_max": max(iterations),
+        "D/dx": resolution,
+        "nx": nx,
+        "ny": ny,
+        "rule": rule,
+        "steps": summary["steps"],
+        "wall_s": round(wall, 1),
+        "cD": cd,
+        "cL": cl,
+        "dP": dp,
+        "dP_fluid": dp_fluid,
+        "err_cD": cd / REFERENCE["cD"] - 1.0,
+        "err_cL": cl / REFERENCE["cL"] - 1.0,
+        "err_dP": dp / REFERENCE["dP"] - 1.0,
+        "err_dP_fluid": dp_fluid / REFERENCE["dP"] - 1.0,
+        "dcD_last": relative_change(cd_series, 1),
+        "dcD_last5": relative_change(cd_series, 5),
+        "iters_first": iterations[0],
+        "iters_last": iterations[-1],
+        "iters_max": max(iterations),
         "status": summary["status"],
     }
 
 
 # ------------------------------------------------------------------ table, csv, plot
 def format_table(rows: list[dict]) -> str:
-    head = (f"{'D/dx':>4} {'cells':>9} {'rule':>18} {'steps':>5} {'wall s':>7} {'cD':>8} {'err':>7} {'cL':>8} {'err':>7}"
-            f" {'dP':>8} {'err':>7} {'dP_fl':>8} {'err':>7} {'dcD/step':>8} {'AL its':>8}")
+    head = (
+        f"{'D/dx':>4} {'cells':>9} {'rule':>18} {'steps':>5} {'wall s':>7} {'cD':>8} {'err':>7} {'cL':>8} {'err':>7}"
+        f" {'dP':>8} {'err':>7} {'dP_fl':>8} {'err':>7} {'dcD/step':>8} {'AL its':>8}"
+    )
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
             f"{r['D/dx']:>4} {r['nx']:>4}x{r['ny']:<4} {r['rule']:>18} {r['steps']:>5} {r['wall_s']:>7.1f}"
             f" {r['cD']:>8.4f} {100 * r['err_cD']:>+6.2f}% {r['cL']:>8.5f} {100 * r['err_cL']:>+6.1f}%"
             f" {r['dP']:>8.5f} {100 * r['err_dP']:>+6.2f}% {r['dP_fluid']:>8.5f} {100 * r['err_dP_fluid']:>+6.2f}%"
-            f" {r['dcD_last']:>8.1e} {r['iters_first']:>2}/{r['iters_max']:>2}/{r['iters_last']:>2}")
-    lines.append(f"reference: cD {REFERENCE['cD']:.5f}, cL {REFERENCE['cL']:.5f}, dP {REFERENCE['dP']:.5f};"
-                 " AL its = first/max/last step; dP_fl: fluid-side extrapolation (diagnostic)")
+            f" {r['dcD_last']:>8.1e} {r['iters_first']:>2}/{r['iters_max']:>2}/{r['iters_last']:>2}"
+        )
+    lines.append(
+        f"reference: cD {REFERENCE['cD']:.5f}, cL {REFERENCE['cL']:.5f}, dP {REFERENCE['dP']:.5f};"
+        " AL its = first/max/last step; dP_fl: fluid-side extrapolation (diagnostic)"
+    )
     return "\n".join(lines)
 
 
@@ -248,13 +291,27 @@ def plot(rows: list[dict], path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="blockwave validate dfg-cylinder", description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--resolutions", type=int, nargs="+", default=[10, 20, 30, 40],
-                        help="D/dx values (multiples of 10; default 10 20 30 40)")
+    parser = argparse.ArgumentParser(
+        prog="blockwave validate dfg-cylinder",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--resolutions",
+        type=int,
+        nargs="+",
+        default=[10, 20, 30, 40],
+        help="D/dx values (multiples of 10; default 10 20 30 40)",
+    )
     parser.add_argument("--out", type=Path, default=Path("out/validation/dfg"), help="output folder")
     parser.add_argument("--rule", choices=RULES, default="touch", help="Brinkman face rule (default: touch)")
-    parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        help="extra case override key=value (e.g. time.end=16), repeatable")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        help="extra case override key=value (e.g. time.end=16), repeatable",
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -267,4 +324,3 @@ def main(argv=None) -> int:
     print(format_table(rows))
     print(f"wrote {args.out / 'dfg.csv'} and {args.out / 'dfg_convergence.png'}")
     return 0 if all(r["status"] == "ok" for r in rows) else 1
-

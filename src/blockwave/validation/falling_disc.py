@@ -21,6 +21,7 @@ printed as PUBLISHED_RE_MAX; the papers could not be read here, so whether it is
 diameter or the radius is not checked (U d / nu = 17.3 needs a drag coefficient three times a
 cylinder's, U r / nu = 17.3 a cylinder's). The measured speeds are in docs/measurements.md.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -69,8 +70,10 @@ def run(cpd: int, end: float, dt_max: float, out: Path, reuse: bool) -> tuple[di
     elif reuse and (folder / "bodies.csv").exists() and Case.load(folder / "case.toml").domain.cells == cells:
         # a run stopped before its end (no summary.json): its log up to there
         steps = sum(1 for _ in open(folder / "bodies.csv")) - 2
-        print(f"cpd {cpd}: {folder} has no summary.json (run stopped); using its bodies.csv ({steps} steps)",
-              file=sys.stderr)
+        print(
+            f"cpd {cpd}: {folder} has no summary.json (run stopped); using its bodies.csv ({steps} steps)",
+            file=sys.stderr,
+        )
         return {"cells": cells, "steps": steps, "status": "stopped"}, float("nan")
     overrides = [f"domain.cells=[{cells[0]},{cells[1]}]", f"time.end={end}", f"time.dt_max={dt_max}"]
     started = time.perf_counter()
@@ -142,36 +145,47 @@ def main(argv=None) -> int:
     print(f"Falling disc (Glowinski et al. 2001 set-up), t_end = {args.end} s, dt_max = {args.dt_max} s")
     print(f"issue's published value: Re_max = {PUBLISHED_RE_MAX} (U = {100 * u_pub:.3f} cm/s if Re = U d/nu)")
     print(f"inviscid initial acceleration (C_a = 1): {INVISCID_A0:.4f} m/s^2")
-    header = (f"{'cpd':>4} {'cells':>9} {'t_end':>5} {'steps':>6} {'wall s':>7} {'status':>7} {'U_max cm/s':>10}"
-              f" {'Re_max(d)':>9} {'t_max s':>7} {'y_max cm':>8} {'U_plat':>7} {'Re_plat':>7} {'vs pub.':>8}"
-              f" {'vs 2x res':>9} {'drift mm':>8} {'a0 m/s2':>8} {'C_a':>5}")
+    header = (
+        f"{'cpd':>4} {'cells':>9} {'t_end':>5} {'steps':>6} {'wall s':>7} {'status':>7} {'U_max cm/s':>10}"
+        f" {'Re_max(d)':>9} {'t_max s':>7} {'y_max cm':>8} {'U_plat':>7} {'Re_plat':>7} {'vs pub.':>8}"
+        f" {'vs 2x res':>9} {'drift mm':>8} {'a0 m/s2':>8} {'C_a':>5}"
+    )
     print(header)
     by_cpd = {cpd: result for cpd, _, _, result in rows}
     for cpd, summary, wall, result in rows:
         finer = by_cpd.get(2 * cpd)
         measure = "u_plateau" if np.isfinite(result["u_plateau"]) else "u_max"
-        versus_finer = (f"{100 * (result[measure] / finer[measure] - 1):+8.1f}%"
-                        if finer and np.isfinite(finer[measure]) else f"{'-':>9}")
+        versus_finer = (
+            f"{100 * (result[measure] / finer[measure] - 1):+8.1f}%"
+            if finer and np.isfinite(finer[measure])
+            else f"{'-':>9}"
+        )
         added = (RHO_S - RHO_F) * G / result["a0"] / RHO_F - RHO_S / RHO_F if result["a0"] > 0 else float("nan")
         cells = f"{summary['cells'][0]}x{summary['cells'][1]}"
-        print(f"{cpd:>4} {cells:>9} {result['t_end']:>5.2f} {summary['steps']:>6} {wall:>7.0f} {summary['status']:>7}"
-              f" {100 * result['u_max']:>10.3f} {result['re_max']:>9.2f} {result['t_max']:>7.3f}"
-              f" {100 * result['y_at_max']:>8.3f} {100 * result['u_plateau']:>7.3f}"
-              f" {result['u_plateau'] * DIAMETER / NU:>7.2f} {100 * (result[measure] / u_pub - 1):>+7.1f}%"
-              f" {versus_finer} {1e3 * result['drift']:>8.3f} {result['a0']:>8.4f} {added:>5.2f}")
-    print(f"U_plat: mean settling speed over {PLATEAU[0]}-{PLATEAU[1]} s (nan: run too short); 'vs' columns compare"
-          " U_plat, or U_max when U_plat is missing")
+        print(
+            f"{cpd:>4} {cells:>9} {result['t_end']:>5.2f} {summary['steps']:>6} {wall:>7.0f} {summary['status']:>7}"
+            f" {100 * result['u_max']:>10.3f} {result['re_max']:>9.2f} {result['t_max']:>7.3f}"
+            f" {100 * result['y_at_max']:>8.3f} {100 * result['u_plateau']:>7.3f}"
+            f" {result['u_plateau'] * DIAMETER / NU:>7.2f} {100 * (result[measure] / u_pub - 1):>+7.1f}%"
+            f" {versus_finer} {1e3 * result['drift']:>8.3f} {result['a0']:>8.4f} {added:>5.2f}"
+        )
+    print(
+        f"U_plat: mean settling speed over {PLATEAU[0]}-{PLATEAU[1]} s (nan: run too short); 'vs' columns compare"
+        " U_plat, or U_max when U_plat is missing"
+    )
     print()
     print("settling speed -v (cm/s) against time")
     print(f"{'t s':>5}" + "".join(f" {f'{cpd} cpd':>8}" for cpd, _ in curves))
     for ts in SAMPLES:
         line = f"{ts:>5.2f}"
         for _, bodies in curves:
-            line += (f" {-100 * np.interp(ts, bodies['t'], bodies['v']):>8.3f}" if ts <= bodies["t"][-1] + 1e-9
-                     else f" {'':>8}")
+            line += (
+                f" {-100 * np.interp(ts, bodies['t'], bodies['v']):>8.3f}"
+                if ts <= bodies["t"][-1] + 1e-9
+                else f" {'':>8}"
+            )
         print(line)
     figure = args.out / "falling-disc-v.png"
     plot(curves, figure)
     print(f"v(t) plot: {figure}")
     return 0 if all(r[1]["status"] == "ok" and r[3]["finite"] for r in rows) else 1
-

@@ -13,6 +13,7 @@ a case with disc bodies and polygon obstacles (``landslide-discs``):
 
 A cell is the larger of dx and dy. Everything is read from the logs at every step.
 """
+
 from __future__ import annotations
 
 import json
@@ -42,8 +43,10 @@ def disc_tracks(run_dir: Path, count: int) -> np.ndarray:
 
 def worst_overlap(centres: np.ndarray, radii: np.ndarray) -> float:
     """``max (r_a + r_b − |X_a − X_b|)`` over instants and pairs (m)."""
-    return max(float(np.max(radii[a] + radii[b] - np.linalg.norm(centres[:, a] - centres[:, b], axis=1)))
-               for a, b in combinations(range(len(radii)), 2))
+    return max(
+        float(np.max(radii[a] + radii[b] - np.linalg.norm(centres[:, a] - centres[:, b], axis=1)))
+        for a, b in combinations(range(len(radii)), 2)
+    )
 
 
 def worst_penetration(centres: np.ndarray, radii: np.ndarray, obstacle: Obstacle) -> tuple[float, bool]:

@@ -16,6 +16,7 @@ comment, and add them to the two panels.
 
 Usage: ``blockwave validate landslide-wedge [--set domain.cells=[90,40] ...]``
 """
+
 from __future__ import annotations
 
 import argparse
@@ -93,4 +94,3 @@ def main(argv=None) -> int:
     print(f"status {summary['status']}, energy transfer ratio {summary['energy']['energy_transfer_ratio']:.3g}")
     print(f"wrote {plot(OUT, case.grid(), -case.physics.gravity[1])}")
     return 0 if summary["status"] == "ok" else 1
-

@@ -44,6 +44,7 @@ It writes ``report.md`` (the table), ``results.json`` and ``two-disc.png`` (each
 velocity components after the collision against the offset, ours as markers, the
 reference as lines, one panel per e) into ``--out``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -110,8 +111,23 @@ def make_case(y: float, e: float, cells_per_radius: int, detection: str = "dista
     t_contact = DX2 - (0.0 if tangent else 2 * R * np.sqrt(1 - (y / (2 * R)) ** 2))
     dt_max = 0.2 * h  # a fifth of a cell per step at 1 m/s (the time loop allows a quarter)
     end = t_contact + (0.17 if tangent else 0.04 + 25 * dt_max)  # tangent: D1 leaves FAR before the wall
-    text = CASE.format(y=y, e=e, lx=LX, ly=LY, nx=nx, ny=ny, end=end, dt_max=dt_max, detection=detection, r=R,
-                       x1=X1[0], y1=X1[1], x2=X1[0] + DX2, y2=X1[1] + y, density=DENSITY)
+    text = CASE.format(
+        y=y,
+        e=e,
+        lx=LX,
+        ly=LY,
+        nx=nx,
+        ny=ny,
+        end=end,
+        dt_max=dt_max,
+        detection=detection,
+        r=R,
+        x1=X1[0],
+        y1=X1[1],
+        x2=X1[0] + DX2,
+        y2=X1[1] + y,
+        density=DENSITY,
+    )
     return Case.from_text(text), t_contact
 
 
@@ -133,7 +149,7 @@ def rigid_cells_touch(rigid: np.ndarray, owner: np.ndarray, a: int = 1, b: int =
     mine = np.pad(rigid & (owner == a), 1)
     other = rigid & (owner == b)
     nx, ny = other.shape
-    return any((mine[i:i + nx, j:j + ny] & other).any() for i in range(3) for j in range(3))
+    return any((mine[i : i + nx, j : j + ny] & other).any() for i in range(3) for j in range(3))
 
 
 def reference_after(X: np.ndarray, V: np.ndarray, e: float):
@@ -176,7 +192,7 @@ class ImpactWatch:
         before, now = self.previous, self._now(simulation)
         self.previous = now
         log = simulation.contacts.log
-        hit = any((row.id_a, row.id_b) == (1, 2) for row in log[self.rows_seen:])
+        hit = any((row.id_a, row.id_b) == (1, 2) for row in log[self.rows_seen :])
         self.rows_seen = len(log)
         self.smallest_free = min(self.smallest_free, free_cells_between(simulation.solid.ident))
         self.rigid_touch |= rigid_cells_touch(simulation.current_materials.rigid, simulation.solid.owner)
@@ -208,10 +224,18 @@ def run_one(y: float, e: float, cells_per_radius: int, settle: int, detection: s
     wall = time.perf_counter() - started
     pre, post, end_of_window = watch.pre, watch.post, watch.end_of_window
     rows = [row.as_dict() for row in sim.contacts.log]
-    result = {"y": y, "e": e, "cells_per_radius": cells_per_radius,
-              "steps": sim.state.step, "wall_s": wall, "rows": rows, "min_free_cells": watch.smallest_free,
-              "min_gap_cells": watch.smallest_gap, "rigid_cells_touched": watch.rigid_touch,
-              "t_contact_nominal": t_contact}
+    result = {
+        "y": y,
+        "e": e,
+        "cells_per_radius": cells_per_radius,
+        "steps": sim.state.step,
+        "wall_s": wall,
+        "rows": rows,
+        "min_free_cells": watch.smallest_free,
+        "min_gap_cells": watch.smallest_gap,
+        "rigid_cells_touched": watch.rigid_touch,
+        "t_contact_nominal": t_contact,
+    }
     if pre is None or post is None:
         result["error"] = "no pre-contact or post-window state (no drive started, or the run ended inside it)"
         result["pass"] = False
@@ -221,34 +245,50 @@ def run_one(y: float, e: float, cells_per_radius: int, settle: int, detection: s
     err1 = float(np.hypot(*(post["V"][0] - V1_ref)) / speed)
     err2 = float(np.hypot(*(post["V"][1] - V2_ref)) / speed)
     sin = y / (2 * R)
-    result.update({
-        "t_pre": pre["t"], "V_pre": pre["V"].tolist(), "t_post": post["t"], "V_post": post["V"].tolist(),
-        "V_end_of_window": end_of_window["V"].tolist(), "normal": n.tolist(), "contact": contact,
-        "V1_ref": V1_ref.tolist(), "V2_ref": V2_ref.tolist(), "err1": err1, "err2": err2,
-        "nominal_normal": [float(np.sqrt(max(1 - sin**2, 0.0))), sin],
-        "pass_velocity": max(err1, err2) <= TOLERANCE,
-        # tangent paths touch at one instant, and so do the discs' identification cells: there
-        # merging is the penalised cells meeting, the rest must keep a free cell between them
-        "pass_merge": not watch.rigid_touch if watch.tangent else watch.smallest_free >= 1,
-    })
+    result.update(
+        {
+            "t_pre": pre["t"],
+            "V_pre": pre["V"].tolist(),
+            "t_post": post["t"],
+            "V_post": post["V"].tolist(),
+            "V_end_of_window": end_of_window["V"].tolist(),
+            "normal": n.tolist(),
+            "contact": contact,
+            "V1_ref": V1_ref.tolist(),
+            "V2_ref": V2_ref.tolist(),
+            "err1": err1,
+            "err2": err2,
+            "nominal_normal": [float(np.sqrt(max(1 - sin**2, 0.0))), sin],
+            "pass_velocity": max(err1, err2) <= TOLERANCE,
+            # tangent paths touch at one instant, and so do the discs' identification cells: there
+            # merging is the penalised cells meeting, the rest must keep a free cell between them
+            "pass_merge": not watch.rigid_touch if watch.tangent else watch.smallest_free >= 1,
+        }
+    )
     result["pass"] = result["pass_velocity"] and result["pass_merge"]
     return result
 
 
 def table(results: list[dict]) -> str:
-    lines = ["|   y   |  e  | V1- (u, v)       | V1+ meas        | V1+ ref         | V2+ meas        | V2+ ref         "
-             "| err1 % | err2 % | free cells | gap cells | drive steps | pass |",
-             "|" + "|".join(["---"] * 13) + "|"]
+    lines = [
+        "|   y   |  e  | V1- (u, v)       | V1+ meas        | V1+ ref         | V2+ meas        | V2+ ref         "
+        "| err1 % | err2 % | free cells | gap cells | drive steps | pass |",
+        "|" + "|".join(["---"] * 13) + "|",
+    ]
     for r in results:
         if "error" in r:
             lines.append(f"| {r['y']:.3f} | {r['e']:g} | {r['error']} |")
             continue
-        f = lambda v: f"({v[0]:+.4f}, {v[1]:+.4f})"
+
+        def f(v):
+            return f"({v[0]:+.4f}, {v[1]:+.4f})"
+
         steps = ",".join(str(row["steps"]) for row in r["rows"]) or "-"
         lines.append(
             f"| {r['y']:.3f} | {r['e']:g} | {f(r['V_pre'][0])} | {f(r['V_post'][0])} | {f(r['V1_ref'])} | "
             f"{f(r['V_post'][1])} | {f(r['V2_ref'])} | {100 * r['err1']:.2f} | {100 * r['err2']:.2f} | "
-            f"{r['min_free_cells']} | {r['min_gap_cells']:.2f} | {steps} | {'yes' if r['pass'] else 'NO'} |")
+            f"{r['min_free_cells']} | {r['min_gap_cells']:.2f} | {steps} | {'yes' if r['pass'] else 'NO'} |"
+        )
     return "\n".join(lines)
 
 
@@ -268,10 +308,14 @@ def plot(results: list[dict], path: Path) -> None:
             for component, colour in ((0, "tab:blue"), (1, "tab:red")):
                 label = f"V{disc + 1}{'xy'[component]}"
                 axes.plot(y, [r[reference][component] for r in runs], "-", color=colour, alpha=0.5)
-                axes.plot(y, [r["V_post"][disc][component] for r in runs], marker, color=colour,
-                          fillstyle="none", label=label)
-        axes.set(title=f"e = {e:g}: markers blockwave, lines analytic", xlabel="offset y (m)",
-                 ylabel="velocity after collision (m/s)")
+                axes.plot(
+                    y, [r["V_post"][disc][component] for r in runs], marker, color=colour, fillstyle="none", label=label
+                )
+        axes.set(
+            title=f"e = {e:g}: markers blockwave, lines analytic",
+            xlabel="offset y (m)",
+            ylabel="velocity after collision (m/s)",
+        )
         axes.legend(fontsize=8)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
@@ -303,7 +347,11 @@ def main(argv=None) -> int:
     plot(results, args.out / "two-disc.png")
     print(report)
     failed = [r for r in results if not r["pass"]]
-    print(f"two_disc: {len(results) - len(failed)}/{len(results)} runs pass (velocities within "
-          f"{100 * TOLERANCE:g} % of |V1-|, discs never merge: >= 1 free cell between them, on tangent paths no rigid cells touching); "
-          f"{time.perf_counter() - started:.0f} s", file=sys.stderr)
+    print(
+        f"two_disc: {len(results) - len(failed)}/{len(results)} runs pass (velocities within "
+        f"{100 * TOLERANCE:g} % of |V1-|, discs never merge: >= 1 free cell between them,"
+        " on tangent paths no rigid cells touching); "
+        f"{time.perf_counter() - started:.0f} s",
+        file=sys.stderr,
+    )
     return 0 if not failed else 1

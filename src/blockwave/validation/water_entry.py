@@ -34,6 +34,7 @@ comparisons, for reading against the experimental points of those papers.
     blockwave validate water-entry --reuse         # re-analyse existing runs
     blockwave validate water-entry --reuse --greenhow-lin --gl-cells 80 160
 """
+
 from __future__ import annotations
 
 import argparse
@@ -134,13 +135,19 @@ def analyse(folder: Path, radius: float, density: float, drop: float) -> dict:
     deepest = int(np.argmax(depth))
     air_time, air = attached_air(folder, bodies, radius)
     return {
-        "t": t, "depth": depth, "v": v,
-        "t_impact": t_impact, "v_impact": v_impact,
+        "t": t,
+        "depth": depth,
+        "v": v,
+        "t_impact": t_impact,
+        "v_impact": v_impact,
         "felt_height": float(-depth[felt[0]]) if felt.size else float("nan"),
-        "max_depth": float(depth[deepest]), "t_max_depth": float(t[deepest]),
-        "final_v": float(v[-1]), "finite": finite,
+        "max_depth": float(depth[deepest]),
+        "t_max_depth": float(t[deepest]),
+        "final_v": float(v[-1]),
+        "finite": finite,
         "frames": len(list((folder / "frames").glob("*.png"))) if (folder / "frames").exists() else 0,
-        "air_time": air_time, "air": air,
+        "air_time": air_time,
+        "air": air,
     }
 
 
@@ -187,10 +194,18 @@ def greenhow_lin(density: float, nx: int, out: Path, reuse: bool) -> tuple[dict,
         wall = float(summary["wall_seconds"])
     else:
         overrides = [
-            "domain.size=[1.0,0.6]", f"domain.cells=[{nx},{ny}]", 'water.region="y < 0.3"',
-            f"body.0.radius={radius}", f"body.0.center=[0.5,{0.3 + radius + 0.5 / nx}]", f"body.0.density={density}",
-            f"body.0.velocity=[0.0,{-GL_SPEED}]", "time.end=0.22", "time.dt_max=0.001",
-            "output.fields=false", "output.frames=false", "output.gauges=[]",
+            "domain.size=[1.0,0.6]",
+            f"domain.cells=[{nx},{ny}]",
+            'water.region="y < 0.3"',
+            f"body.0.radius={radius}",
+            f"body.0.center=[0.5,{0.3 + radius + 0.5 / nx}]",
+            f"body.0.density={density}",
+            f"body.0.velocity=[0.0,{-GL_SPEED}]",
+            "time.end=0.22",
+            "time.dt_max=0.001",
+            "output.fields=false",
+            "output.frames=false",
+            "output.gauges=[]",
         ]
         started = time.perf_counter()
         summary = Simulation(Case.load(CASE, overrides), out_dir=folder, quiet=True).run()
@@ -222,8 +237,10 @@ def main(argv=None) -> int:
         runs.append((cells, summary, wall, analyse(folder, radius, density, drop)))
 
     t_i, v_i = np.sqrt(2 * drop / G), np.sqrt(2 * G * drop)
-    print(f"Disc water entry: R = {radius} m, rho_s = {density} kg/m^3, drop h = {drop:.3f} m;"
-          f" free fall: impact at t = {t_i:.4f} s with {v_i:.3f} m/s")
+    print(
+        f"Disc water entry: R = {radius} m, rho_s = {density} kg/m^3, drop h = {drop:.3f} m;"
+        f" free fall: impact at t = {t_i:.4f} s with {v_i:.3f} m/s"
+    )
     times = np.round(np.arange(0.0, args.end + 1e-9, 0.05), 10)
     print("penetration depth of the lowest point below the still-water level (m), and v (m/s)")
     head = f"{'t s':>5} {'free fall':>9}" + "".join(f" {f'{c}x{c} depth':>12} {'v':>7}" for c, *_ in runs)
@@ -235,18 +252,24 @@ def main(argv=None) -> int:
             line += f" {np.interp(tk, r['t'], r['depth']):+12.4f} {np.interp(tk, r['t'], r['v']):+7.3f}"
         print(line)
     print()
-    print(f"{'grid':>7} {'D/dx':>5} {'steps':>6} {'wall s':>7} {'status':>7} {'NaN':>4} {'frames':>6} {'vol. error':>10}"
-          f" {'t_imp s':>8} {'V_imp m/s':>9} {'vs sqrt(2gh)':>12} {'felt at m':>9} {'max depth':>9} {'at s':>5}"
-          f" {'v_end':>7} {'air/V':>6}")
+    print(
+        f"{'grid':>7} {'D/dx':>5} {'steps':>6} {'wall s':>7} {'status':>7} {'NaN':>4} {'frames':>6} {'vol. error':>10}"
+        f" {'t_imp s':>8} {'V_imp m/s':>9} {'vs sqrt(2gh)':>12} {'felt at m':>9} {'max depth':>9} {'at s':>5}"
+        f" {'v_end':>7} {'air/V':>6}"
+    )
     for cells, summary, wall, r in runs:
         dx = case.domain.size[0] / cells
-        print(f"{cells}x{cells:<4} {2 * radius / dx:>5.1f} {summary['steps']:>6} {wall:>7.0f} {summary['status']:>7}"
-              f" {'yes' if not r['finite'] else 'no':>4} {r['frames']:>6} {summary['water_volume_error']:>10.1e}"
-              f" {r['t_impact']:>8.4f} {r['v_impact']:>9.3f} {100 * (r['v_impact'] / v_i - 1):>+11.1f}%"
-              f" {r['felt_height']:>9.4f} {r['max_depth']:>9.4f} {r['t_max_depth']:>5.2f} {r['final_v']:>+7.3f}"
-              f" {r['air']:>6.2f}")
-    print(f"(air/V: air within R + dx of the centre at t = {runs[0][3]['air_time']:.2f} s, in disc areas;"
-          f" neutral buoyancy at {density / 1000.0 - 1:.2f})")
+        print(
+            f"{cells}x{cells:<4} {2 * radius / dx:>5.1f} {summary['steps']:>6} {wall:>7.0f} {summary['status']:>7}"
+            f" {'yes' if not r['finite'] else 'no':>4} {r['frames']:>6} {summary['water_volume_error']:>10.1e}"
+            f" {r['t_impact']:>8.4f} {r['v_impact']:>9.3f} {100 * (r['v_impact'] / v_i - 1):>+11.1f}%"
+            f" {r['felt_height']:>9.4f} {r['max_depth']:>9.4f} {r['t_max_depth']:>5.2f} {r['final_v']:>+7.3f}"
+            f" {r['air']:>6.2f}"
+        )
+    print(
+        f"(air/V: air within R + dx of the centre at t = {runs[0][3]['air_time']:.2f} s, in disc areas;"
+        f" neutral buoyancy at {density / 1000.0 - 1:.2f})"
+    )
     figure = args.out / "water-entry-depth.png"
     plot([(c, r) for c, _, _, r in runs], drop, figure)
     print(f"depth(t) plot: {figure}")
@@ -254,11 +277,14 @@ def main(argv=None) -> int:
     if args.greenhow_lin:
         print()
         print(f"Greenhow & Lin (1983) cylinder entry: D = {GL_DIAMETER} m at {GL_SPEED} m/s; penetration (y0 - y)/D")
-        gl = [(rho, nx, *greenhow_lin(rho, nx, args.out, args.reuse)) for rho in args.gl_density for nx in args.gl_cells]
-        print(f"{'t(g/D)^.5':>9}" + "".join(f" {f'rho {rho:g}, D/dx {GL_DIAMETER * nx:.1f}':>20}" for rho, nx, *_ in gl))
+        gl = [
+            (rho, nx, *greenhow_lin(rho, nx, args.out, args.reuse)) for rho in args.gl_density for nx in args.gl_cells
+        ]
+        print(
+            f"{'t(g/D)^.5':>9}" + "".join(f" {f'rho {rho:g}, D/dx {GL_DIAMETER * nx:.1f}':>20}" for rho, nx, *_ in gl)
+        )
         for ts in GL_TIMES:
             print(f"{ts:>9.2f}" + "".join(f" {np.interp(ts, st, pen):>20.3f}" for *_, st, pen in gl))
         print("wall s   " + "".join(f" {wall:>20.0f}" for _, _, _, wall, _, _ in gl))
         ok = ok and all(summary["status"] == "ok" for _, _, summary, *_ in gl)
     return 0 if ok else 1
-

@@ -64,8 +64,9 @@ face's flux and updates the cell behind it in one pass, in the memory order of i
 (:func:`_sweep_rows` for x, :func:`_sweep_lines` for the transposed y), and the kernels it
 calls per face take scalars: a Numba call with array arguments pays reference counting every
 time. The kernels are serial: on a few shared cores, waking a second thread costs more than
-a whole sweep (docs/measurements/case-vof-output.md).
+a whole sweep (docs/measurements.md).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -129,8 +130,9 @@ def _sweep_rows(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds
     inflow = np.empty(m)  # flux through the face below the current row, per column
     for j in range(m):
         u = uf[0, j]
-        inflow[j] = edge[0, j] = _edge_flux(F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy,
-                                            open_lo, feeds_lo)
+        inflow[j] = edge[0, j] = _edge_flux(
+            F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy, open_lo, feeds_lo
+        )
     for i in range(n - 1):
         for j in range(m):
             u = uf[i + 1, j]
@@ -140,12 +142,13 @@ def _sweep_rows(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds
             inflow[j] = out
     for j in range(m):
         u = uf[n, j]
-        out = edge[1, j] = _edge_flux(F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx,
-                                      dy, open_hi, feeds_hi)
+        out = edge[1, j] = _edge_flux(
+            F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx, dy, open_hi, feeds_hi
+        )
         C[n - 1, j] += inflow[j] - out + cc[n - 1, j] * dt / dx * (u - uf[n - 1, j])
 
 
-# Kept apart from _sweep_rows: one loop order for both sweeps costs 7-73 % (docs/measurements/case-vof-output.md)
+# Kept apart from _sweep_rows: one loop order for both sweeps costs 7-73 % (docs/measurements.md)
 @njit(cache=True)
 def _sweep_lines(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feeds_lo, feeds_hi, edge):
     """:func:`_sweep_rows` line by line along axis 0: the memory order of the transposed
@@ -153,8 +156,9 @@ def _sweep_lines(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feed
     n, m = C.shape
     for j in range(m):
         u = uf[0, j]
-        inflow = edge[0, j] = _edge_flux(F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy,
-                                         open_lo, feeds_lo)
+        inflow = edge[0, j] = _edge_flux(
+            F[0, j], mx[0, j], my[0, j], alpha[0, j], u, not u > 0.0, dt, dx, dy, open_lo, feeds_lo
+        )
         for i in range(n - 1):
             u = uf[i + 1, j]
             d = i if u > 0.0 else i + 1
@@ -162,8 +166,9 @@ def _sweep_lines(C, F, mx, my, alpha, uf, cc, dt, dx, dy, open_lo, open_hi, feed
             C[i, j] += inflow - out + cc[i, j] * dt / dx * (u - uf[i, j])
             inflow = out
         u = uf[n, j]
-        out = edge[1, j] = _edge_flux(F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx,
-                                      dy, open_hi, feeds_hi)
+        out = edge[1, j] = _edge_flux(
+            F[n - 1, j], mx[n - 1, j], my[n - 1, j], alpha[n - 1, j], u, u > 0.0, dt, dx, dy, open_hi, feeds_hi
+        )
         C[n - 1, j] += inflow - out + cc[n - 1, j] * dt / dx * (u - uf[n - 1, j])
 
 
@@ -192,8 +197,12 @@ def _fill_fraction(C, kappa, F):
 @njit(cache=True)
 def _sides(kinds, lo, hi):
     """(open_lo, open_hi, feeds_lo, feeds_hi) of the two sides lo, hi from their kind codes."""
-    return (kinds[lo] == OPEN or kinds[lo] == INFLOW, kinds[hi] == OPEN or kinds[hi] == INFLOW,
-            kinds[lo] == INFLOW, kinds[hi] == INFLOW)
+    return (
+        kinds[lo] == OPEN or kinds[lo] == INFLOW,
+        kinds[hi] == OPEN or kinds[hi] == INFLOW,
+        kinds[lo] == INFLOW,
+        kinds[hi] == INFLOW,
+    )
 
 
 @njit(cache=True)

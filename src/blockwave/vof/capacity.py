@@ -68,6 +68,7 @@ UCRL-97200) and Colella, Graves, Keen & Modiano (2006, J. Comput. Phys. 211, 347
 embedded-boundary finite volumes; here it is applied to the VOF fraction, in its simplest,
 room-weighted form, with a neighbourhood grown through the fluid instead of a fixed stencil.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -160,8 +161,7 @@ def _grow_ring(passable, m, label, queue, start, end, crossing_solid):
 
 
 @njit(cache=True)
-def _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring,
-               left):
+def _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring, left):
     """Step 3, one ring queue[start:end]: each cluster fills its cells of the ring to capacity
     or, with too little left, in proportion to their room. Returns the volume still left and
     how many clusters with some left have cells in the ring (only they can reach further).
@@ -253,8 +253,9 @@ def _scan(C, kappa, passable, m, max_radius, label, queue, seeds, seeded, pool, 
         if tail == end:
             break
         start, end = end, tail
-        left, live = _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start,
-                                ring_count, in_ring, left)
+        left, live = _pour_ring(
+            C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring, left
+        )
     _give(C, kappa, label, queue, donors, pool, count, placed, ring_room)  # ring_room: zero here
     touched = queue[:end]
     label[touched] = -1
@@ -281,8 +282,7 @@ def _spread(C, kappa, passable, max_radius, max_scans):
     count = np.empty(C.size, dtype=np.int64)
     moved = 0.0
     for _ in range(max_scans):
-        step, seeded = _scan(flat_C, flat_kappa, flat_passable, m, max_radius, label, queue, seeds, seeded, pool,
-                             count)
+        step, seeded = _scan(flat_C, flat_kappa, flat_passable, m, max_radius, label, queue, seeds, seeded, pool, count)
         moved += step
         if step <= 0.0:
             break

@@ -47,8 +47,9 @@ the three cells of each column. Cells beyond the domain edge repeat the edge cel
 Cost. :func:`fill_lines` builds the lines of all cells (:func:`reconstruct`) or of the mixed
 cells only (the advection reads no others), serially; a full or empty cell skips the
 divisions of the line constant (``a = C`` there, exactly). The kernel is serial, like the
-advection's (docs/measurements/case-vof-output.md).
+advection's (docs/measurements.md).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -154,8 +155,9 @@ def myc_normal(C: np.ndarray, i: int, j: int, dx: float, dy: float) -> tuple[flo
 
 
 @njit(cache=True)
-def fill_lines(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarray, alpha: np.ndarray,
-               mixed_only: bool) -> None:
+def fill_lines(
+    C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarray, alpha: np.ndarray, mixed_only: bool
+) -> None:
     """Fill mx, my, alpha of every cell (full and empty cells get their trivial line), or with
     ``mixed_only`` of the cells with 0 < C < 1 only, leaving the others as they are.
 
@@ -169,8 +171,9 @@ def fill_lines(C: np.ndarray, dx: float, dy: float, mx: np.ndarray, my: np.ndarr
             if mixed_only and (c <= 0.0 or c >= 1.0):
                 continue
             jb, jt = max(j - 1, 0), min(j + 1, m - 1)
-            nx_, ny_ = _block_normal(C[il, jb], C[il, j], C[il, jt], C[i, jb], C[i, jt], C[ir, jb], C[ir, j],
-                                     C[ir, jt], dx, dy)
+            nx_, ny_ = _block_normal(
+                C[il, jb], C[il, j], C[il, jt], C[i, jb], C[i, jt], C[ir, jb], C[ir, j], C[ir, jt], dx, dy
+            )
             mx[i, j] = nx_
             my[i, j] = ny_
             alpha[i, j] = line_alpha(nx_, ny_, c, dx, dy)

@@ -51,7 +51,7 @@ at ``t`` and the solid rasterised there; returns the drives' :class:`DriveForces
    cells), twice the wall's locking range. ``[collision] clearance`` (m) replaces the two cells
    per body by a length, so that a refined grid keeps the contacts' geometry (a pile resting
    4.75 cells apart is twice as tight at twice the resolution); it must be at least 1.5 cells.
-   The measurements behind these numbers: ``docs/measurements/collisions.md``.
+   The measurements behind these numbers: ``docs/measurements.md``.
 
    Pairs within their acting gap that approach slower than the rest speed under ``V*`` (or
    not at all) join the acted contacts with time 0 (``_resting_neighbours``): in a stack each
@@ -104,6 +104,7 @@ the materials keep two bodies' rigid cells apart. Near-grazing contacts are seen
 the scan's reach (7.25 cells of centre distance), so they are acted on at a smaller normal
 gap.
 """
+
 from __future__ import annotations
 
 import warnings
@@ -112,6 +113,7 @@ import numpy as np
 
 from blockwave.bodies.collision.face_forces import DriveForces, face_forces
 from blockwave.bodies.collision.forcing import VolumeForcing
+from blockwave.bodies.collision.free_motion import buoyant_acceleration, surrounding_density
 from blockwave.bodies.collision.impulses import normal_speeds, resolve_contacts
 from blockwave.bodies.collision.log import CollisionLog, CollisionRow
 from blockwave.bodies.collision.neighbours import find_neighbours
@@ -141,8 +143,17 @@ STATE_VERSION = 2
 class ContactModel:
     """Contact prediction, resolution and volume-force driving for the bodies of a case."""
 
-    def __init__(self, case, grid: Grid, ensemble, *, margin_steps: int = MARGIN_STEPS, halo: float = HALO_CELLS,
-                 tolerance: float = 0.01, max_steps: int = 10) -> None:
+    def __init__(
+        self,
+        case,
+        grid: Grid,
+        ensemble,
+        *,
+        margin_steps: int = MARGIN_STEPS,
+        halo: float = HALO_CELLS,
+        tolerance: float = 0.01,
+        max_steps: int = 10,
+    ) -> None:
         """``halo``: cells of clearance per moving body of a pair, unless ``case.collision.clearance``
         gives it in metres; ``margin_steps``: steps of horizon beyond this one."""
         self.grid, self.ensemble = grid, ensemble
@@ -168,7 +179,7 @@ class ContactModel:
         n = state.n
         self.density = np.asarray(ensemble.density, dtype=np.float64).reshape(n)
         self.forcing = VolumeForcing(self.density, state.radius, tolerance=tolerance, max_steps=max_steps)
-        self.accel = self._acceleration(np.full(n, self.air_density))
+        self.accel = buoyant_acceleration(self.gravity, np.full(n, self.air_density), self.density)
         g = float(np.hypot(*self.gravity))
         speeds = np.hypot(state.V[:, 0], state.V[:, 1]) + np.abs(state.omega) * state.radius
         self.speed_scale = max(float(speeds.max(initial=0.0)), float(np.sqrt(g * state.radius.max(initial=0.0))), 1e-3)
@@ -176,8 +187,11 @@ class ContactModel:
         self.rest_floor = REST_FLOOR * self.speed_scale
         self.outlines = Outlines(ensemble.shapes)
         if self.outlines.polygon.any():
-            warnings.warn("polygon bodies meet walls and obstacles by their outline, other bodies as discs of their"
-                          " bounding radius; impulses act through the centre (no torque)", stacklevel=2)
+            warnings.warn(
+                "polygon bodies meet walls and obstacles by their outline, other bodies as discs of their"
+                " bounding radius; impulses act through the centre (no torque)",
+                stacklevel=2,
+            )
         self.log = CollisionLog()  # the impacts, for collisions.csv
         self._active_pairs: set[tuple[int, int]] = set()
         self._pair_normal: dict[tuple[int, int], np.ndarray] = {}  # of the active pairs, from a to b
@@ -196,7 +210,8 @@ class ContactModel:
         return {
             "version": STATE_VERSION,
             "forcing": self.forcing.state_dict(),
-            "accel": self.accel.copy(), "ballistic": self._ballistic.copy(),
+            "accel": self.accel.copy(),
+            "ballistic": self._ballistic.copy(),
             "active_pairs": np.array(pairs, dtype=np.int64).reshape(-1, 2),
             "pair_normals": np.array([self._pair_normal[pair] for pair in pairs], dtype=np.float64).reshape(-1, 2),
             **self.log.state_dict(),
@@ -214,8 +229,10 @@ class ContactModel:
         self._ballistic = np.array(state["ballistic"], dtype=bool).reshape(n)
         pairs = [tuple(int(k) for k in pair) for pair in np.reshape(state["active_pairs"], (-1, 2))]
         self._active_pairs = set(pairs)
-        self._pair_normal = {pair: np.array(normal, dtype=np.float64)
-                             for pair, normal in zip(pairs, np.reshape(state["pair_normals"], (-1, 2)), strict=True)}
+        self._pair_normal = {
+            pair: np.array(normal, dtype=np.float64)
+            for pair, normal in zip(pairs, np.reshape(state["pair_normals"], (-1, 2)), strict=True)
+        }
         self.log.load_state_dict(state)
         self.deepest_overlap, self.deepest_penetration = (float(x) for x in state["deepest"])
         self._step_t = None
@@ -241,12 +258,17 @@ class ContactModel:
         the predicted motion."""
         state = self.ensemble.state
         if state.n == 0:
-            return DriveForces(np.zeros((self.grid.nx + 1, self.grid.ny)), np.zeros((self.grid.nx, self.grid.ny + 1)),
-                               np.zeros((0, 2)), np.zeros(0))
+            return DriveForces(
+                np.zeros((self.grid.nx + 1, self.grid.ny)),
+                np.zeros((self.grid.nx, self.grid.ny + 1)),
+                np.zeros((0, 2)),
+                np.zeros(0),
+            )
         if self._step_t is None or t != self._step_t:  # a new step; else a retry with another dt
             self._step_t = t
             if water is not None:
-                self.accel = self._acceleration(self._surrounding_density(solid, water))
+                fluid_density = surrounding_density(solid, water, self.air_density, self.water_density)
+                self.accel = buoyant_acceleration(self.gravity, fluid_density, self.density)
             self._detect(solid, dt, t)
         linear, angular = self.forcing.force(state.V + self.accel * dt, state.omega, dt)
         return face_forces(self.grid, solid.footprints, state.X, linear, angular)
@@ -285,7 +307,9 @@ class ContactModel:
         for _, point, normal in self.box.planes():
             walls.append(float(np.min((X - point) @ normal - self.outlines.support(state, bodies, -normal))))
         if self.obstacles:
-            pairs = np.array([(k + 1, state.n + 1 + m) for m in range(len(self.obstacles)) for k in bodies], dtype=np.int64)
+            pairs = np.array(
+                [(k + 1, state.n + 1 + m) for m in range(len(self.obstacles)) for k in bodies], dtype=np.int64
+            )
             walls.append(float(np.min(contact_gaps(state, pairs, None, self.obstacles, self.outlines))))
         return max(0.0, -min(gaps)), max(0.0, -min(walls))
 
@@ -310,31 +334,13 @@ class ContactModel:
         if closing:
             forcing.stop(sorted(closing))
 
-    def _acceleration(self, fluid_density: np.ndarray) -> np.ndarray:
-        return self.gravity[None, :] * (1.0 - fluid_density / self.density)[:, None]
-
-    def _surrounding_density(self, solid, water: np.ndarray) -> np.ndarray:
-        """Mean fluid density over each body's footprint window grown by two cells, weighted
-        by the fluid volume of each cell (the fluid the body displaces and sits in)."""
-        nx, ny = self.grid.nx, self.grid.ny
-        fluid = np.clip(1.0 - solid.fraction, 0.0, 1.0)
-        wet = np.clip(water, 0.0, None)
-        out = np.full(len(solid.footprints), self.air_density)
-        for k, fp in enumerate(solid.footprints):
-            ni, nj = fp.values.shape
-            window = (slice(max(fp.i0 - 2, 0), min(fp.i0 + ni + 2, nx)), slice(max(fp.j0 - 2, 0), min(fp.j0 + nj + 2, ny)))
-            volume = float(fluid[window].sum())
-            if volume > 0.0:
-                water_part = float(np.minimum(wet[window], fluid[window]).sum()) / volume
-                out[k] = water_part * self.water_density + (1.0 - water_part) * self.air_density
-        return out
-
     def _detect(self, solid, dt: float, t: float) -> None:
         state = self.ensemble.state
         predicted = state.copy()
         predicted.V = state.V + self.accel * dt
-        pairs = find_neighbours(predicted, solid.ident, self.grid, self.box, self.obstacles, self.method,
-                                self.zone_cells, self.delta)
+        pairs = find_neighbours(
+            predicted, solid.ident, self.grid, self.box, self.obstacles, self.method, self.zone_cells, self.delta
+        )
         if pairs.shape[0] == 0:
             return
         fresh = np.array([tuple(p) not in self._active_pairs for p in pairs.tolist()], dtype=bool)
@@ -368,8 +374,11 @@ class ContactModel:
         rest = np.array(rest, dtype=np.int64)
         n = predicted.n
         static = (rest[:, 1] < 0) | (rest[:, 1] > n)
-        found = [touching_contacts(predicted, rest[static == kind], self.box, self.obstacles, gap, self.outlines)
-                 for kind, gap in ((True, self.act_gap_static), (False, self.act_gap_bodies)) if np.any(static == kind)]
+        found = [
+            touching_contacts(predicted, rest[static == kind], self.box, self.obstacles, gap, self.outlines)
+            for kind, gap in ((True, self.act_gap_static), (False, self.act_gap_bodies))
+            if np.any(static == kind)
+        ]
         near = found[0] if len(found) == 1 else found[0].joined(found[1])
         slow = -normal_speeds(predicted.V, near) <= self.rest_speed(dt)
         return near.subset(slow)
@@ -382,8 +391,9 @@ class ContactModel:
         k_new = len(contacts)
         running = np.array(sorted(self._active_pairs), dtype=np.int64).reshape(-1, 2)
         if running.shape[0]:
-            contacts = contacts.joined(touching_contacts(predicted, running, self.box, self.obstacles, np.inf,
-                                                         self.outlines))
+            contacts = contacts.joined(
+                touching_contacts(predicted, running, self.box, self.obstacles, np.inf, self.outlines)
+            )
         V_pre, omega_pre = forcing.driven_motion(predicted.V, state.omega)
         V_new, impacts = resolve_contacts(state.mass, V_pre, contacts, self.rest_speed(dt))
         scale = max(float(np.abs(V_pre).max(initial=0.0)), self.speed_scale)
@@ -409,13 +419,20 @@ class ContactModel:
             c = impact.contact
             a, b = int(contacts.a[c]), int(contacts.b[c])
             when = t + float(contacts.time[c]) if c < k_new else t
-            row = CollisionRow(when, a, b, contacts.normal[c].copy(), impact.va_before, impact.vb_before,
-                               impact.va_after, impact.vb_after, t)
+            row = CollisionRow(
+                when,
+                a,
+                b,
+                contacts.normal[c].copy(),
+                impact.va_before,
+                impact.vb_before,
+                impact.va_after,
+                impact.vb_after,
+                t,
+            )
             self.log.add(row, [body for body in (a, b) if 1 <= body <= state.n and forcing.is_driven(body)])
 
     def _prune_pairs(self) -> None:
         driven, n = self.forcing.driven, self.ensemble.state.n
-        self._active_pairs = {
-            (a, b) for a, b in self._active_pairs if driven[a - 1] or (1 <= b <= n and driven[b - 1])
-        }
+        self._active_pairs = {(a, b) for a, b in self._active_pairs if driven[a - 1] or (1 <= b <= n and driven[b - 1])}
         self._pair_normal = {pair: self._pair_normal[pair] for pair in self._active_pairs}

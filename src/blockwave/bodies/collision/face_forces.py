@@ -18,6 +18,7 @@ body's area to round-off) and the torque ``beta_k sum phi_k |r|^2 dV`` about ``X
 The velocity on a wall's faces is prescribed, so the half cells there do nothing; the
 contact model keeps bodies two cells away from walls, where it cannot happen.
 """
+
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -79,8 +80,19 @@ def face_forces(grid: Grid, footprints, centres, linear, angular) -> DriveForces
     for k, fp in enumerate(footprints):
         if linear[k, 0] == 0.0 and linear[k, 1] == 0.0 and angular[k] == 0.0:
             continue
-        total = _spread_body(fu, fv, np.ascontiguousarray(fp.values, dtype=np.float64), fp.i0, fp.j0,
-                             grid.dx, grid.dy, float(centres[k, 0]), float(centres[k, 1]),
-                             float(linear[k, 0]), float(linear[k, 1]), float(angular[k]))
+        total = _spread_body(
+            fu,
+            fv,
+            np.ascontiguousarray(fp.values, dtype=np.float64),
+            fp.i0,
+            fp.j0,
+            grid.dx,
+            grid.dy,
+            float(centres[k, 0]),
+            float(centres[k, 1]),
+            float(linear[k, 0]),
+            float(linear[k, 1]),
+            float(angular[k]),
+        )
         force[k], torque[k] = total[:2], total[2]
     return DriveForces(fu, fv, force, torque)

@@ -25,6 +25,7 @@ target at rest (the striking disc of a head-on collision between equal masses) p
 where a test against 1 % of ``|V_target|`` would ask for ``|V| <= 0``. A drive ends when
 the test passes or after ``max_steps`` forced steps; each end is logged with the steps used.
 """
+
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -134,8 +135,7 @@ class VolumeForcing:
     def driven_motion(self, V: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The motion the bodies are held to: the targets of the active drives, ``V`` (n, 2)
         and ``omega`` (n,) for the bodies not driven."""
-        return (np.where(self.active[:, None], self.V_target, V),
-                np.where(self.active, self.omega_target, omega))
+        return (np.where(self.active[:, None], self.V_target, V), np.where(self.active, self.omega_target, omega))
 
     def mark(self) -> int:
         """A place in :attr:`log`, for :meth:`records_since`."""

@@ -46,6 +46,7 @@ Impulses act through the centres, along the contact normal: frictionless discs k
 spins. For a polygon body this is exact when a face rests or slides on a face whose centre
 lies over it (the landslide block's contact) and an approximation for a corner impact.
 """
+
 from __future__ import annotations
 
 from typing import NamedTuple

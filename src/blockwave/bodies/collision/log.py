@@ -12,6 +12,7 @@ A row is final once the drives it waits for have ended (:meth:`CollisionLog.clos
 :meth:`CollisionLog.drain` hands the final rows out in detection order, up to the first
 unfinished one, so that a file written from it is in time order.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -20,8 +21,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 COLLISION_COLUMNS = (
-    "t", "id_a", "id_b", "nx", "ny", "ua", "va", "ub", "vb",
-    "ua_plus", "va_plus", "ub_plus", "vb_plus", "steps", "t_detect",
+    "t",
+    "id_a",
+    "id_b",
+    "nx",
+    "ny",
+    "ua",
+    "va",
+    "ub",
+    "vb",
+    "ua_plus",
+    "va_plus",
+    "ub_plus",
+    "vb_plus",
+    "steps",
+    "t_detect",
 )
 ROW_VECTORS = ("normal", "va", "vb", "va_plus", "vb_plus")
 
@@ -48,8 +62,18 @@ class CollisionRow:
 
     def values(self) -> list:
         """The row in the order of :data:`COLLISION_COLUMNS`."""
-        return [self.t, self.id_a, self.id_b, *map(float, self.normal), *map(float, self.va), *map(float, self.vb),
-                *map(float, self.va_plus), *map(float, self.vb_plus), self.steps, self.t_detect]
+        return [
+            self.t,
+            self.id_a,
+            self.id_b,
+            *map(float, self.normal),
+            *map(float, self.va),
+            *map(float, self.vb),
+            *map(float, self.va_plus),
+            *map(float, self.vb_plus),
+            self.steps,
+            self.t_detect,
+        ]
 
     def as_dict(self) -> dict:
         return dict(zip(COLLISION_COLUMNS, self.values(), strict=True))
@@ -103,26 +127,36 @@ class CollisionLog(Sequence):
         their drive still runs, else 0), ``drained`` and the rows waiting per drive
         (``drive_rows``: (body id, row index) pairs)."""
         rows = self._rows
-        state = {"t": np.array([row.t for row in rows], dtype=np.float64),
-                 "ids": np.array([(row.id_a, row.id_b) for row in rows], dtype=np.int64).reshape(-1, 2),
-                 "t_detect": np.array([row.t_detect for row in rows], dtype=np.float64),
-                 "steps": np.array([row.steps for row in rows], dtype=np.int64),
-                 "pending": np.array([[k if k in row.pending else 0 for k in (row.id_a, row.id_b)] for row in rows],
-                                     dtype=np.int64).reshape(-1, 2)}
+        state = {
+            "t": np.array([row.t for row in rows], dtype=np.float64),
+            "ids": np.array([(row.id_a, row.id_b) for row in rows], dtype=np.int64).reshape(-1, 2),
+            "t_detect": np.array([row.t_detect for row in rows], dtype=np.float64),
+            "steps": np.array([row.steps for row in rows], dtype=np.int64),
+            "pending": np.array(
+                [[k if k in row.pending else 0 for k in (row.id_a, row.id_b)] for row in rows], dtype=np.int64
+            ).reshape(-1, 2),
+        }
         for name in ROW_VECTORS:
             state[name] = np.array([getattr(row, name) for row in rows], dtype=np.float64).reshape(-1, 2)
         waiting = [(body, index) for body, indices in self._waiting.items() for index in indices]
-        return {"rows": state, "drained": self._drained,
-                "drive_rows": np.array(waiting, dtype=np.int64).reshape(-1, 2)}
+        return {"rows": state, "drained": self._drained, "drive_rows": np.array(waiting, dtype=np.int64).reshape(-1, 2)}
 
     def load_state_dict(self, state: dict) -> None:
         rows = state["rows"]
         vectors = [np.reshape(rows[name], (-1, 2)) for name in ROW_VECTORS]
         ids, pending = np.reshape(rows["ids"], (-1, 2)), np.reshape(rows["pending"], (-1, 2))
-        self._rows = [CollisionRow(float(rows["t"][m]), int(ids[m, 0]), int(ids[m, 1]), *(v[m].copy() for v in vectors),
-                                   float(rows["t_detect"][m]), int(rows["steps"][m]),
-                                   {int(k) for k in pending[m] if k != 0})
-                      for m in range(ids.shape[0])]
+        self._rows = [
+            CollisionRow(
+                float(rows["t"][m]),
+                int(ids[m, 0]),
+                int(ids[m, 1]),
+                *(v[m].copy() for v in vectors),
+                float(rows["t_detect"][m]),
+                int(rows["steps"][m]),
+                {int(k) for k in pending[m] if k != 0},
+            )
+            for m in range(ids.shape[0])
+        ]
         self._drained = int(state["drained"])
         self._waiting = {}
         for body, index in np.reshape(state["drive_rows"], (-1, 2)).tolist():

@@ -15,6 +15,7 @@ Walls and obstacles are neighbours when their distance to the disc, ``(X - P).n 
 ``d(X) - R``, is at most ``delta``. With few bodies and no grid, :func:`candidate_pairs`
 lists every pair instead.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -156,4 +157,3 @@ def candidate_pairs(n_bodies: int, box: Box | None = None, n_obstacles: int = 0)
         others += [wid for wid, _, _ in box.planes()]
     static = np.array([(i, o) for o in others for i in ids], dtype=np.int64).reshape(-1, 2)
     return np.concatenate((np.column_stack((a + 1, b + 1)), static)).astype(np.int64)
-

@@ -18,6 +18,7 @@ sides of :mod:`blockwave.grid`). A pair ``(a, b)`` always has a body ``a``; ``b`
   support distance ``r(n) = max_v (R(θ) v).(-n)``, at the vertex that attains it. Two bodies
   meet as the discs of their bounding radii.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -63,11 +64,7 @@ class Box:
             BOTTOM: ((0.0, 0.0), (0.0, 1.0)),
             TOP: ((0.0, self.ly), (0.0, -1.0)),
         }
-        return [
-            (wall_id(side), np.array(p), np.array(n))
-            for side, (p, n) in planes.items()
-            if self.walls[side]
-        ]
+        return [(wall_id(side), np.array(p), np.array(n)) for side, (p, n) in planes.items() if self.walls[side]]
 
 
 class Obstacle:

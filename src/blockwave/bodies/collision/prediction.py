@@ -27,6 +27,7 @@ default, so a body meets them with its own ``e``. With one restitution for all b
 pair gets exactly that value (the product rule would give ``e**2`` between bodies and ``e``
 against walls).
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -65,8 +66,12 @@ class Contacts:
 
     def joined(self, other: Contacts) -> Contacts:
         """These contacts followed by ``other``'s."""
-        return Contacts(*(np.concatenate((getattr(self, f), getattr(other, f)))
-                          for f in ("a", "b", "time", "normal", "restitution")))
+        return Contacts(
+            *(
+                np.concatenate((getattr(self, f), getattr(other, f)))
+                for f in ("a", "b", "time", "normal", "restitution")
+            )
+        )
 
 
 def contact_time_quadratic(dX, dV, reach, speed_tol: float = 0.0) -> np.ndarray:
@@ -141,7 +146,9 @@ def _disc_polygon(X, V, r, obstacle: Obstacle, speed_tol):
     t = np.where(now, 0.0, np.inf)
     normal = -outward
     ahead = gap > 0.0
-    for P, tangent, n, length in zip(obstacle.vertices, obstacle.tangents, obstacle.normals, obstacle.lengths, strict=True):
+    for P, tangent, n, length in zip(
+        obstacle.vertices, obstacle.tangents, obstacle.normals, obstacle.lengths, strict=True
+    ):
         plane_gap, te = _plane_contact(X, V, r, P, n, speed_tol)
         s = (X + V * np.where(np.isfinite(te), te, 0.0)[:, None] - P) @ tangent
         outside = plane_gap > -r  # centre beyond the edge's line
@@ -169,7 +176,9 @@ def _outline_polygon(bodies, index, obstacle: Obstacle, outlines: Outlines, spee
     t = np.where(now, 0.0, np.inf)
     normal = towards.copy()
     ahead = gap > 0.0
-    for P, tangent, n, length in zip(obstacle.vertices, obstacle.tangents, obstacle.normals, obstacle.lengths, strict=True):
+    for P, tangent, n, length in zip(
+        obstacle.vertices, obstacle.tangents, obstacle.normals, obstacle.lengths, strict=True
+    ):
         r = outlines.support(bodies, index, -n)
         plane_gap, te = _plane_contact(X, V, r, P, n, speed_tol)
         hit_point = outlines.support_points(bodies, index, -n) + V * np.where(np.isfinite(te), te, 0.0)[:, None]
@@ -232,8 +241,9 @@ def _evaluate(bodies, pairs, box, obstacles, speed_tol, outlines=None):
     e_other[body] = bodies.restitution[b[body] - 1]
     wall = b < 0
     if wall.any():
-        gap[wall], normal_now[wall], t[wall], normal_hit[wall] = _disc_wall(bodies, ia[wall], b[wall], box, speed_tol,
-                                                                            outlines)
+        gap[wall], normal_now[wall], t[wall], normal_hit[wall] = _disc_wall(
+            bodies, ia[wall], b[wall], box, speed_tol, outlines
+        )
         e_other[wall] = box.restitution
     polygon = np.zeros(n, dtype=bool) if outlines is None else outlines.polygon
     for m, obstacle in enumerate(obstacles):
@@ -242,8 +252,11 @@ def _evaluate(bodies, pairs, box, obstacles, speed_tol, outlines=None):
         outline = sel & polygon[ia]
         if isinstance(obstacle, DiscObstacle):
             X, V = bodies.X[ia[sel]], bodies.V[ia[sel]]
-            r = bodies.radius[ia[sel]] if outlines is None else outlines.support(bodies, ia[sel],
-                                                                                  unit_vectors(obstacle.centre - X))
+            r = (
+                bodies.radius[ia[sel]]
+                if outlines is None
+                else outlines.support(bodies, ia[sel], unit_vectors(obstacle.centre - X))
+            )
             gap[sel], normal_now[sel], t[sel], normal_hit[sel] = _disc_obstacle(X, V, r, obstacle, speed_tol)
             continue
         disc = sel & ~outline
@@ -251,7 +264,8 @@ def _evaluate(bodies, pairs, box, obstacles, speed_tol, outlines=None):
         gap[disc], normal_now[disc], t[disc], normal_hit[disc] = _disc_polygon(X, V, r, obstacle, speed_tol)
         if outline.any():
             gap[outline], normal_now[outline], t[outline], normal_hit[outline] = _outline_polygon(
-                bodies, ia[outline], obstacle, outlines, speed_tol)
+                bodies, ia[outline], obstacle, outlines, speed_tol
+            )
     restitution = np.minimum(bodies.restitution[ia], e_other)
     return pairs, gap, normal_now, t, normal_hit, restitution
 
@@ -274,8 +288,13 @@ def predict_contacts(
     return Contacts(pairs[hit, 0], pairs[hit, 1], t[hit], normal[hit], e[hit])
 
 
-def contact_gaps(bodies: RigidBodies, pairs, box: Box | None = None, obstacles: Sequence[Obstacle] = (),
-                 outlines: Outlines | None = None) -> np.ndarray:
+def contact_gaps(
+    bodies: RigidBodies,
+    pairs,
+    box: Box | None = None,
+    obstacles: Sequence[Obstacle] = (),
+    outlines: Outlines | None = None,
+) -> np.ndarray:
     """The gaps (k,) of the pairs now, negative where they overlap."""
     return _evaluate(bodies, pairs, box, obstacles, 0.0, outlines)[1]
 
@@ -292,5 +311,3 @@ def touching_contacts(
     pairs, gap, normal, _, _, e = _evaluate(bodies, pairs, box, obstacles, 0.0, outlines)
     close = gap <= gap_tol
     return Contacts(pairs[close, 0], pairs[close, 1], np.zeros(np.count_nonzero(close)), normal[close], e[close])
-
-
