@@ -79,3 +79,37 @@ def test_the_simulation_runs_its_cases_scheme_and_penalises_bodies_as_it_says(na
     simulation = Simulation(Case.load("disc-water-entry", [f"solver.scheme={name}"]), quiet=True)
     assert simulation.scheme.name == name
     assert simulation.ensemble.penalised == simulation.scheme.penalises_bodies
+
+
+def test_the_case_offers_exactly_the_registered_schemes_and_known_limiters():
+    """The case schema's choices are the registry's: a scheme added to SCHEMES but not to the
+    schema (or the other way round) would be unreachable or fail at run time."""
+    from typing import get_args
+
+    from blockwave.case import Solver
+    from blockwave.flow.convection import LIMITERS
+
+    assert set(get_args(Solver.model_fields["scheme"].annotation)) == set(SCHEMES)
+    assert set(get_args(Solver.model_fields["limiter"].annotation)) <= set(LIMITERS)
+
+
+def test_the_settings_defaults_are_the_case_defaults():
+    """One home for the solver's defaults (blockwave.constants): settings built without a
+    case equal those of a case that leaves [solver] empty."""
+    from blockwave.case import Solver
+    from blockwave.flow.lagrangian import ALSettings
+    from blockwave.flow.projection import ProjectionSettings
+
+    solver, al, projection = Solver(), ALSettings(), ProjectionSettings()
+    assert (al.tolerance, al.max_iterations, al.augmentation, al.backend, al.limiter) == (
+        solver.tolerance,
+        solver.max_iterations,
+        solver.augmentation,
+        solver.linear,
+        solver.limiter,
+    )
+    assert (projection.tolerance, projection.max_iterations, projection.limiter) == (
+        solver.tolerance,
+        solver.multigrid_iterations,
+        solver.limiter,
+    )

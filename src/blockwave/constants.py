@@ -10,6 +10,17 @@
 * ``TIME_ROUNDING``: times within this fraction of a run's end time are the same instant
   (the end itself, an output or checkpoint time), so sums of steps that miss a time by
   round-off neither add a sliver step nor skip a snapshot.
+
+The defaults of the ``[solver]`` section, which the flow schemes' settings share:
+
+* ``AUGMENTATION``: K of the per-cell augmentation ``r = K (ρ dx dy/Δt + μ)``; 1e4 takes 3-5
+  Uzawa iterations a step on the dam break, and larger K costs round-off
+  (:mod:`blockwave.flow.lagrangian`, measured in docs/measurements.md);
+* ``UZAWA_ITERATIONS``, ``MULTIGRID_ITERATIONS``: the caps of the two schemes' pressure
+  iterations per step, far above the counts they need (3-20 and 6-17);
+* ``LIMITER``: van Leer's, TVD and second order in smooth flow;
+* ``LINEAR_BACKEND``: MKL PARDISO, the fastest direct solver of the augmented Lagrangian's
+  velocity matrix measured here (:mod:`blockwave.flow.linsolve`).
 """
 
 from __future__ import annotations
@@ -17,6 +28,12 @@ from __future__ import annotations
 DIVERGENCE_TOLERANCE = 1e-11
 BODY_CELL_FRACTION = 0.25
 TIME_ROUNDING = 1e-12
+
+AUGMENTATION = 1e4
+UZAWA_ITERATIONS = 50
+MULTIGRID_ITERATIONS = 100
+LIMITER = "van-leer"
+LINEAR_BACKEND = "pardiso"
 
 
 def time_tolerance(end_time: float) -> float:

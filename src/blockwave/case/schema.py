@@ -32,7 +32,14 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..constants import DIVERGENCE_TOLERANCE
+from ..constants import (
+    AUGMENTATION,
+    DIVERGENCE_TOLERANCE,
+    LIMITER,
+    LINEAR_BACKEND,
+    MULTIGRID_ITERATIONS,
+    UZAWA_ITERATIONS,
+)
 from ..grid import KIND_CODES, LEFT, RIGHT, SIDES, Boundary, Grid
 from .errors import CaseError, case_error_from
 from .expressions import Expression, compile_expression
@@ -182,18 +189,18 @@ class Solver(Section):
         " the volume change of a cell per step relative to the cell"
         " (the default, blockwave.constants.DIVERGENCE_TOLERANCE, says why it is small enough)",
     )
-    max_iterations: int = Field(default=50, ge=1, description="augmented-Lagrangian iterations per step")
+    max_iterations: int = Field(default=UZAWA_ITERATIONS, ge=1, description="augmented-Lagrangian iterations per step")
     multigrid_iterations: int = Field(
-        default=100, ge=1, description="projection: multigrid-preconditioned CG iterations per step"
+        default=MULTIGRID_ITERATIONS, ge=1, description="projection: multigrid-preconditioned CG iterations per step"
     )
     augmentation: float = Field(
-        default=1e4,
+        default=AUGMENTATION,
         gt=0,
         description="K in the per-cell augmentation r = K (ρ dx dy / dt + μ), also the pressure step r_p = r",
     )
-    limiter: Literal["van-leer", "upwind"] = Field(default="van-leer", description="convection limiter")
+    limiter: Literal["van-leer", "upwind"] = Field(default=LIMITER, description="convection limiter")
     linear: Literal["pardiso", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
-        default="pardiso", description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
+        default=LINEAR_BACKEND, description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
     )
 
 

@@ -53,13 +53,13 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from ..constants import DIVERGENCE_TOLERANCE
+from ..constants import AUGMENTATION, DIVERGENCE_TOLERANCE, LIMITER, LINEAR_BACKEND, UZAWA_ITERATIONS
 from ..grid import Boundary, Grid
 from ..materials import Materials
 from .boundary import boundary_arrays
 from .convection import LIMITERS, ConvectionCorrection
 from .differential import divergence, packed_gradient
-from .linsolve import DEFAULT_BACKEND, LinearSolver, linear_solver
+from .linsolve import LinearSolver, linear_solver
 from .momentum_matrix import MomentumOperator
 from .state import FaceForcing, FlowState, StepResult
 
@@ -69,10 +69,10 @@ class ALSettings:
     """Controls of the augmented-Lagrangian step."""
 
     tolerance: float = DIVERGENCE_TOLERANCE  # on max|div u| * dt
-    max_iterations: int = 50
-    augmentation: float = 1e4  # K in r = K (rho dx dy / dt + mu)
-    backend: str = DEFAULT_BACKEND  # see flow/linsolve.py
-    limiter: str = "van-leer"  # or "mc", "upwind" (no deferred correction)
+    max_iterations: int = UZAWA_ITERATIONS
+    augmentation: float = AUGMENTATION  # K in r = K (rho dx dy / dt + mu)
+    backend: str = LINEAR_BACKEND  # see flow/linsolve.py
+    limiter: str = LIMITER  # or "mc", "upwind" (no deferred correction)
     solver: LinearSolver = field(init=False, repr=False, compare=False)  # kept across the steps of a run
 
     def __post_init__(self):

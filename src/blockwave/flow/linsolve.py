@@ -51,6 +51,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.linalg import LinearOperator, gmres, spilu, splu
 
+from ..constants import LINEAR_BACKEND
+
 RELATIVE_RESIDUAL = 1e-10  # what every backend guarantees on dam-break matrices (tests/test_linsolve.py)
 KRYLOV_RTOL = 1e-11  # iterative backends stop at |b - A x| <= KRYLOV_RTOL |b|, the direct solvers' level
 KRYLOV_PASS_REDUCTION = 1e-4  # asked of one GMRES pass, above its round-off floor (see _gmres)
@@ -289,7 +291,7 @@ BACKENDS: dict[str, Callable[[], LinearSolver]] = {
     "superlu-reuse": SuperLUReuse,
     "ilu-gmres": ILUGMRES,
 }
-DEFAULT_BACKEND = "pardiso"
+DEFAULT_BACKEND = LINEAR_BACKEND
 
 
 def linear_solver(backend: str = DEFAULT_BACKEND) -> LinearSolver:

@@ -44,7 +44,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..bodies.footprint import held_faces, rigid_face_fit, set_rigid_motion
-from ..constants import DIVERGENCE_TOLERANCE
+from ..constants import DIVERGENCE_TOLERANCE, LIMITER, MULTIGRID_ITERATIONS
 from ..grid import OPEN, Boundary, Grid
 from ..materials import Materials
 from .convection import LIMITERS
@@ -62,8 +62,8 @@ class ProjectionSettings:
     """Controls of the projection step."""
 
     tolerance: float = DIVERGENCE_TOLERANCE  # on max|div u| * dt
-    max_iterations: int = 100  # multigrid-preconditioned CG iterations
-    limiter: str = "van-leer"  # or "mc", "upwind"
+    max_iterations: int = MULTIGRID_ITERATIONS  # multigrid-preconditioned CG iterations
+    limiter: str = LIMITER  # or "mc", "upwind"
 
     def __post_init__(self):
         if self.limiter not in LIMITERS:
