@@ -63,6 +63,8 @@ BODY_COLUMNS = [
     "deformation",
     "penalty_viscosity",
 ]
+# the recorder's own state in a checkpoint: where its schedules and numbering stand
+SCHEDULE_STATE = ("next_output_time", "output_index", "initial_volume", "last_snapshot_step", "next_checkpoint_time")
 
 
 def kinetic_energy(grid: Grid, rho_c: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
@@ -118,13 +120,7 @@ class Recorder:
         self.fields = FieldWriter(self.out_dir, self.grid) if self.output.fields else None
         if self.fields is not None:
             self.fields.load_state_dict(saved["fields"])
-        for name in (
-            "next_output_time",
-            "output_index",
-            "initial_volume",
-            "last_snapshot_step",
-            "next_checkpoint_time",
-        ):
+        for name in SCHEDULE_STATE:
             setattr(self, name, saved[name])
         self.energy.load_state_dict(saved["energy"])
         self.progress = Progress(
@@ -134,16 +130,7 @@ class Recorder:
 
     def state_dict(self) -> dict:
         """Schedules, counters, the initial water volume and each log's size in bytes."""
-        saved = {
-            name: getattr(self, name)
-            for name in (
-                "next_output_time",
-                "output_index",
-                "initial_volume",
-                "last_snapshot_step",
-                "next_checkpoint_time",
-            )
-        }
+        saved = {name: getattr(self, name) for name in SCHEDULE_STATE}
         saved["log_sizes"] = {name: self._open[name].size for name in self._open}
         saved["fields"] = self.fields.state_dict() if self.fields is not None else {"times": []}
         saved["energy"] = self.energy.state_dict()

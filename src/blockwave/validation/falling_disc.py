@@ -42,7 +42,7 @@ RHO_F = 1000.0
 RHO_S = 1010.0
 G = 9.81
 X0, Y0 = 0.01, 0.04
-PUBLISHED_RE_MAX = 17.3  # as quoted in the issue (Glowinski et al. 2001; Wan & Turek 2006), Re = U d / nu
+PUBLISHED_RE_MAX = 17.3  # as quoted for Glowinski et al. 2001 and Wan & Turek 2006, read as Re = U d / nu
 INVISCID_A0 = (RHO_S - RHO_F) * G / (RHO_S + 1.0 * RHO_F)  # added-mass coefficient 1 (circular cylinder)
 PLATEAU = (2.0, 3.0)  # s: the disc settles steadily, more than 3 d above the floor at every resolution run
 SAMPLES = (0.02, 0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0)  # s: v(t) compared between resolutions
@@ -112,7 +112,7 @@ def plot(results: list[tuple[int, dict[str, np.ndarray]]], path: Path) -> None:
     for cpd, bodies in results:
         ax.plot(bodies["t"], -100.0 * bodies["v"], label=f"{cpd} cells per diameter")
     u_pub = PUBLISHED_RE_MAX * NU / DIAMETER * 100.0
-    ax.axhline(u_pub, color="k", ls="--", lw=0.8, label=f"Re = {PUBLISHED_RE_MAX} (issue's value, d-based)")
+    ax.axhline(u_pub, color="k", ls="--", lw=0.8, label=f"Re = {PUBLISHED_RE_MAX} (quoted value, d-based)")
     ax.axhline(2.0 * u_pub, color="k", ls=":", lw=0.8, label=f"Re = {2 * PUBLISHED_RE_MAX:.1f} (same, if radius-based)")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("settling speed -v (cm/s)")
@@ -143,7 +143,7 @@ def main(argv=None) -> int:
 
     u_pub = PUBLISHED_RE_MAX * NU / DIAMETER
     print(f"Falling disc (Glowinski et al. 2001 set-up), t_end = {args.end} s, dt_max = {args.dt_max} s")
-    print(f"issue's published value: Re_max = {PUBLISHED_RE_MAX} (U = {100 * u_pub:.3f} cm/s if Re = U d/nu)")
+    print(f"quoted published value: Re_max = {PUBLISHED_RE_MAX} (U = {100 * u_pub:.3f} cm/s if Re = U d/nu)")
     print(f"inviscid initial acceleration (C_a = 1): {INVISCID_A0:.4f} m/s^2")
     header = (
         f"{'cpd':>4} {'cells':>9} {'t_end':>5} {'steps':>6} {'wall s':>7} {'status':>7} {'U_max cm/s':>10}"
