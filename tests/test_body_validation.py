@@ -75,8 +75,8 @@ def test_stokes_settling_speed_against_faxen(heavy):
     at least half of, or where its solid carries most of the cell's mass (here φ ≥ 1/3; see
     materials.py), and the shear at its edge is the fluid's; with φ ≥ 1/2 alone, a staircase
     with the disc's area and no bias, it was 0.998. U_F grows like a^1.16 here, so 5 % is a
-    rigid region whose effective radius is the disc's to 0.13 dx. The former rule (rigid in
-    every cell the disc cuts, arithmetic corner mean) dragged like a disc 0.8 dx larger and
+    rigid region whose effective radius is the disc's to 0.13 dx. The rule rigid in
+    every cell the disc cuts, with an arithmetic corner mean, dragged like a disc 0.8 dx larger and
     gave 0.81. Wrong physics lands outside: a buoyancy built on rho_s instead of
     rho_s - rho_f doubles the speed, a wrong sign of gravity or of the buoyancy makes it
     negative.
@@ -130,8 +130,8 @@ def test_floating_box_settles_at_half_immersion():
     tank width = 0.5075 m, the water area being conserved (to 1e-12). Over t = 2-4 s the time mean of
     the centre's height is within 2 % of the box height of H (the issue's bound), and the heave has
     decayed below 1 cm. Measured: -0.38 % and -0.47 % over 2-3 and 3-4 s (either linear solver), heave
-    amplitude 0.8 then 0.5 cm, tilt below 0.05 rad. With every cell the box cuts made rigid (the former
-    viscosity rule) a box floated 4-6 % of its height high."""
+    amplitude 0.8 then 0.5 cm, tilt below 0.05 rad. With every cell the box cuts made rigid (a
+    coarser viscosity rule) a box floated 4-6 % of its height high."""
     overrides = ["domain.cells=[40,40]", "time.end=4.0", "output.fields=false", "output.frames=false"]
     simulation = Simulation(Case.load("floating-box", overrides), quiet=True)
     width, height = 0.3, 0.15

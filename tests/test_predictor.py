@@ -89,8 +89,8 @@ def test_convection_moves_mass_and_momentum_together(limiter):
     CV face flux reaches a wall), mu = p = f = 0: the predictor conserves the mass
     sum(rho* V) and the momentum sum(rho* u* V), sum(rho* v* V) of the faces to round-off
     (1e-12 of sum |rho u| V: the fluxes telescope, the CV divergences are the mean of two
-    cells' ~1e-16). The advective form rho_f (u.grad) u of the implicit operator (the
-    former predictor) misses the momentum balance by more than 1e-3 of it (measured 3.7e-3)."""
+    cells' ~1e-16). The advective form rho_f (u.grad) u of the implicit operator (a
+    predictor without the mass fluxes) misses the momentum balance by more than 1e-3 of it (measured 3.7e-3)."""
     grid = Grid(24, 20, 1.2, 1.0)
     boundary = Boundary.walls(grid, (NO_SLIP,) * 4)
     rng = np.random.default_rng(4)

@@ -1,4 +1,4 @@
-"""Restart and interruption of whole runs (issue 6, points 4 and 5) and the end-of-run figures.
+"""Restart and interruption of whole runs and the end-of-run figures.
 
 The case: the paper's two discs, in water, on a 56 × 40 grid, 30 steps; the second disc is
 moved so that the collision drive runs over steps 16–24, across the split at step 21 (not

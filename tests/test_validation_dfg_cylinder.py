@@ -16,7 +16,7 @@ Tolerances, at D/dx = 20 (the finest grid that runs in under 90 s on 2 cores: 36
 measured with the machine's 2 cores shared, load 3.5):
 
 * ``CD_RTOL = 0.02``: the acceptance itself. Observed −0.44 %, so 4x margin; it fails the
-  rules it should: the former "mean" face rule (body grown by ~half a cell: +2.19 %), a
+  rules it should: the "mean" face rule (body grown by ~half a cell: +2.19 %), a
   mean-fraction-1/2 staircase (−2.50 %) and the sub-cell blends (−2.40 % and worse);
 * ``DP_RTOL = 0.04``: the acceptance's 3 % is met from D/dx = 30 (−2.62 %, five minutes);
   at D/dx = 20 the first-order error of the staircase at the two stagnation points
