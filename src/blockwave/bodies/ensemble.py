@@ -68,7 +68,7 @@ class Ensemble:
                 [default_e if b.restitution is None else b.restitution for b in case.body], dtype=float
             ),
         )
-        # the projection scheme makes the bodies rigid after each solve (flow.projection): no penalty
+        # a scheme that holds the bodies rigid itself (FlowScheme.penalises_bodies false) needs no penalty
         self.penalised = penalised
         mu_start = self._start_viscosity(fluid_viscosity, first_dt) if self.penalised else fluid_viscosity
         self.penalty = PenaltyViscosity(
