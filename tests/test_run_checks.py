@@ -51,3 +51,18 @@ def test_a_collapsed_time_step_stops_the_run():
     check_time_step(1.1e-12, 1.0, 0.3)
     with pytest.raises(Divergence, match="time step collapsed to 1.000e-12 s at t = 0.3 s"):
         check_time_step(1e-12, 1.0, 0.3)
+
+
+def test_the_first_nan_comes_before_an_infinity_and_the_first_largest_speed_is_named():
+    """A run stops at the first NaN, else the first infinity, else the first largest speed:
+    the face named is the one that makes the velocity field unusable first."""
+    u, v = fields()
+    u[2, 1] = -0.5 * 10.0
+    check_velocity(GRID, u, v, 10.0, 0.0, 1)
+    for position, value in (((3, 2), np.nan), ((1, 0), np.inf)):
+        v[position] = value
+        with pytest.raises(Divergence, match=r"\|v\| = (nan|inf) m/s .* at face \(3, 2\)"):
+            check_velocity(GRID, u, v, 10.0, 0.0, 1)
+    u[1, 1] = u[3, 0] = 20.0
+    with pytest.raises(Divergence, match=r"\|u\| = 2.000e\+01 m/s .* at face \(1, 1\) \(x = 0.25 m, y = 0.375 m\)"):
+        check_velocity(GRID, u, v, 10.0, 0.0, 1)

@@ -170,23 +170,3 @@ def test_a_run_that_cannot_converge_stops_itself_and_keeps_its_last_state(tmp_pa
     series = read_csv(tmp_path / "series.csv")
     assert len(series["t"]) == 20 and series["t"][-1] == pytest.approx(summary["time"])
     assert (tmp_path / "fields.pvd").read_text().count("<DataSet") >= 2  # t = 0 and the last state
-
-
-def test_velocity_check_names_the_worst_face():
-    """A finite velocity within the speed limit passes; otherwise the run stops at the first
-    NaN, else the first infinity, else the first largest speed, and says where."""
-    from blockwave.simulation import Divergence
-
-    simulation = Simulation(
-        Case.load("dam-break-obstacle", ["domain.cells=[8,8]", "output.fields=false"]), out_dir=None, quiet=True
-    )
-    u, v = np.zeros((9, 8)), np.zeros((8, 9))
-    u[2, 3] = -0.5 * simulation.speed_limit
-    simulation._check_velocity(u, v)
-    for position, value in (((4, 5), np.nan), ((6, 1), np.inf)):
-        v[position] = value
-        with pytest.raises(Divergence, match=r"\|v\| = (nan|inf) m/s .* at face \(4, 5\)"):
-            simulation._check_velocity(u, v)
-    u[1, 7] = u[5, 2] = 2.0 * simulation.speed_limit
-    with pytest.raises(Divergence, match=r"\|u\| = .* at face \(1, 7\) \(x = 0\.0\d+ m, y = 0\.\d+ m\)"):
-        simulation._check_velocity(u, v)
