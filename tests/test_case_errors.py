@@ -112,3 +112,17 @@ def test_several_problems_share_one_line():
     message = error_of(text)
     assert message.startswith("case error: domain.cells = [2, 8]: each must be ≥ 4; ")
     assert "time.end = -1: must be > 0" in message and "time.cfl = 9: must be ≤ 1" in message
+
+
+def test_a_long_value_is_elided_and_the_line_stays_short():
+    """A 10 000-entry gauge list is shown by its first and last entries, not echoed whole."""
+    gauges = ", ".join(["0.5"] * 9_999 + ["7.0"])
+    message = error_of(MINIMAL + f"[output]\ngauges = [{gauges}]\n")
+    assert message.startswith("case error: output.gauges = [0.5, 0.5") and " … " in message
+    assert message.endswith("each must be within the domain, 0 ≤ x ≤ 1") and len(message) <= 200
+
+
+def test_problems_beyond_the_line_width_are_left_to_a_closing_note():
+    text = MINIMAL.replace("end = 0.1", "end = -1\ncfl = 9\ndt_max = -1\ndt_initial = -1\nspeed = 'x'\nmore = 1")
+    message = error_of(text.replace("[20, 10]", "[2, 2]"))
+    assert len(message) <= 200 and message.endswith("; and more: fix the above first")

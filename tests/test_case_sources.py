@@ -22,7 +22,7 @@ def test_load_from_a_path(tmp_path):
 
 
 def test_unknown_source_lists_the_shipped_cases():
-    with pytest.raises(CaseError, match=r'case = "no-such-case": no such case file.*dam-break'):
+    with pytest.raises(CaseError, match=r'case = "no-such-case": no such file, nor a shipped case \(.*dam-break'):
         Case.load("no-such-case")
 
 

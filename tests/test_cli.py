@@ -115,7 +115,8 @@ def test_unknown_shipped_case(capsys, tmp_path, no_simulation, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code, _, stderr = run_cli(capsys, "run", "no-such-case")
     assert code == cli.EXIT_BAD_INPUT
-    assert stderr.startswith('case error: case = "no-such-case": no such case file, and not a shipped case')
+    assert stderr.startswith('case error: case = "no-such-case": no such file, nor a shipped case (')
+    assert len(stderr) <= 201
     assert "dam-break" in stderr and stderr.count("\n") == 1
     assert not any(tmp_path.iterdir())
 
@@ -176,3 +177,48 @@ def test_python_dash_m_runs_the_command_line():
 
     result = subprocess.run([sys.executable, "-m", "blockwave", "cases"], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0 and "dam-break" in result.stdout
+
+
+def _out_refusal(capsys, case_file, out, *extra):
+    code, _, stderr = run_cli(capsys, "run", case_file(GOOD), *(["--out", str(out)] if out else []), *extra)
+    assert code == cli.EXIT_BAD_INPUT and stderr.count("\n") == 1 and "Traceback" not in stderr
+    return stderr.strip()
+
+
+def test_an_out_folder_that_is_a_file_is_one_run_error(capsys, case_file, tmp_path, no_simulation):
+    (tmp_path / "taken").write_text("x")
+    assert _out_refusal(capsys, case_file, tmp_path / "taken") == (
+        f"run error: {tmp_path / 'taken'}: exists and is not a folder; --out names a folder for the outputs"
+    )
+    assert _out_refusal(capsys, case_file, tmp_path / "taken" / "run") == (
+        f"run error: {tmp_path / 'taken' / 'run'}: a part of the path is a file, not a folder;"
+        " --out names a folder for the outputs"
+    )
+
+
+def test_an_out_folder_that_cannot_be_created_is_one_run_error(capsys, case_file, no_simulation):
+    line = _out_refusal(capsys, case_file, "/proc/blockwave-out")
+    assert line.startswith("run error: /proc/blockwave-out: cannot be created")
+
+
+def test_a_name_too_long_for_the_file_system_is_one_run_error(capsys, case_file, tmp_path, no_simulation, monkeypatch):
+    line = _out_refusal(capsys, case_file, tmp_path / ("o" * 300))
+    assert line.startswith("run error: ") and line.endswith(
+        "a name in the path has 300 bytes, the file system allows 255; shorten --out or the case name"
+    )
+    monkeypatch.chdir(tmp_path)
+    line = _out_refusal(capsys, case_file, None, "--set", f"name={'n' * 300}")
+    assert (
+        line.startswith("run error: out/nnnn") and " … " in line and "has 300 bytes, the file system allows 255" in line
+    )
+    assert len(line) <= 200
+
+
+def test_a_failure_while_setting_up_the_run_is_one_line_exit_1(capsys, case_file, tmp_path, monkeypatch):
+    def failing(case, out_dir, quiet):
+        raise MemoryError("Unable to allocate 7.3 EiB")
+
+    monkeypatch.setattr(cli, "_simulation", failing)
+    code, _, stderr = run_cli(capsys, "run", case_file(GOOD), "--out", str(tmp_path / "o"))
+    assert code == cli.EXIT_RUN_FAILED
+    assert stderr == "blockwave: run failed: MemoryError: Unable to allocate 7.3 EiB\n"

@@ -157,9 +157,10 @@ def test_free_fall_in_air_through_the_solver(tmp_path):
     np.testing.assert_allclose(released, mass * G * (0.6 - body["y"][1:]), rtol=1e-12)
     assert abs(kinetic[-1] / released[-1] - n / (n + 1)) <= 0.05
     assert np.all(series["wave_kinetic"] == 0.0) and np.all(series["wave_potential"] == 0.0)
-    energy = json.loads((tmp_path / "summary.json").read_text())["energy"]
+    energy = json.loads((tmp_path / "summary.json").read_text(), parse_constant=_refuse)["energy"]
     assert energy["wave_energy_max"] == summary["energy"]["wave_energy_max"] == 0.0
-    assert energy["bodies_reaching_water"] == 0 and math.isnan(energy["energy_transfer_ratio"])
+    assert math.isnan(summary["energy"]["energy_transfer_ratio"])  # undefined: the file says null
+    assert energy["bodies_reaching_water"] == 0 and energy["energy_transfer_ratio"] is None
     assert energy["slide_potential_released"] == pytest.approx(released[-1], rel=1e-12)
 
 
@@ -167,3 +168,7 @@ def test_series_columns_keep_the_existing_ones_first():
     """The energy columns come after the documented ones (scripts index by name or position)."""
     assert SERIES_COLUMNS[:7] == ["t", "dt", "water_volume", "kinetic_energy", "front_x", "max_div", "iterations"]
     assert SERIES_COLUMNS[7:] == ["slide_kinetic", "slide_potential", "wave_kinetic", "wave_potential"]
+
+
+def _refuse(constant: str):
+    raise ValueError(f"summary.json is not strict JSON: {constant}")

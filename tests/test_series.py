@@ -102,3 +102,14 @@ def test_atomic_files_get_the_permissions_of_a_plain_open(tmp_path):
     write_text_atomic(tmp_path / "a.txt", "x")
     (tmp_path / "b.txt").write_text("x")
     assert (tmp_path / "a.txt").stat().st_mode == (tmp_path / "b.txt").stat().st_mode
+
+
+def test_json_is_strict_with_null_for_numbers_that_are_not_finite(tmp_path):
+    """JSON (RFC 8259) has no NaN or infinity: they are written as null."""
+    path = tmp_path / "summary.json"
+    write_json_atomic(path, {"ratio": float("nan"), "nested": [np.inf, np.float64(-np.inf), 1.5], "n": np.int64(3)})
+
+    def refuse(constant):
+        raise ValueError(constant)
+
+    assert json.loads(path.read_text(), parse_constant=refuse) == {"ratio": None, "nested": [None, None, 1.5], "n": 3}

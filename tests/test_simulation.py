@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from blockwave.case import Case
+from blockwave.flow.linsolve import NotConverged
 from blockwave.simulation import Simulation
 
 SCHEMES = ["augmented-lagrangian", "projection"]
@@ -190,3 +191,58 @@ def test_velocity_check_names_the_worst_face():
     u[1, 7] = u[5, 2] = 2.0 * simulation.speed_limit
     with pytest.raises(Divergence, match=r"\|u\| = .* at face \(1, 7\) \(x = 0\.0\d+ m, y = 0\.\d+ m\)"):
         simulation._check_velocity(u, v)
+
+
+TINY = """
+name = "tiny"
+[domain]
+size = [0.4, 0.2]
+cells = [8, 4]
+[water]
+region = "x < 0.2 and y < 0.1"
+[time]
+end = 0.01
+dt_max = 1e-3
+"""
+
+
+def _strict_json(path: Path) -> dict:
+    def refuse(constant):
+        raise ValueError(f"not strict JSON: {constant}")
+
+    return json.loads(path.read_text(), parse_constant=refuse)
+
+
+def _failing_after(simulation: Simulation, steps: int, error: Exception) -> None:
+    """Make the flow step raise ``error`` once ``steps`` steps have been committed."""
+    step = simulation.scheme.step
+
+    def failing(state, *arguments):
+        if state.step >= steps:
+            raise error
+        return step(state, *arguments)
+
+    simulation.scheme.step = failing
+
+
+@pytest.mark.parametrize(
+    "error, status, reason",
+    [
+        (ZeroDivisionError("float division by zero"), "failed", "ZeroDivisionError: float division by zero"),
+        (
+            NotConverged("GMRES did not reach 1e-11"),
+            "diverged",
+            "NotConverged: GMRES did not reach 1e-11",
+        ),
+    ],
+)
+def test_an_exception_in_a_step_ends_the_run_in_one_line_keeping_the_last_state(tmp_path, error, status, reason):
+    """Any exception of a step ends the run: its reason one line with type, message, time
+    and step in a strict-JSON summary, the fields of the last committed step written."""
+    simulation = Simulation(Case.from_text(TINY), out_dir=tmp_path, quiet=True)
+    _failing_after(simulation, 3, error)
+    summary = simulation.run()
+    written = _strict_json(tmp_path / "summary.json")
+    assert summary["status"] == written["status"] == status and written["steps"] == 3
+    assert written["reason"] == f"{reason} at t = {summary['time']:.6g} s, step 4"
+    assert (tmp_path / "fields" / "fields_00001.vtr").exists() and not (tmp_path / "checkpoint.h5").exists()

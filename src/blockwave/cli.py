@@ -3,8 +3,10 @@
 ``run`` loads and validates the case (a file or a shipped name, with ``--set
 key.path=value`` overrides), then runs it into ``--out`` (default
 ``out/<case name>``). A bad case prints one ``case error: ...`` line on stderr,
-writes nothing and exits with status 2; a finished run exits 0 when its status is
-``ok``, 1 when it ``diverged``, and 128 + the signal number when SIGINT (130) or SIGTERM
+writes nothing and exits with status 2; an output folder that cannot be written is one
+``run error: ...`` line, exit 2; a finished run exits 0 when its status is
+``ok``, 1 when it ``diverged`` or ``failed`` (and when setting the run up fails: one
+``blockwave: run failed: ...`` line), and 128 + the signal number when SIGINT (130) or SIGTERM
 (143) interrupted it (:mod:`blockwave.interrupt`). ``run --restart DIR`` continues the
 run in DIR from its checkpoint, with the case DIR holds (``--set time.end=...`` may give
 a later end); a folder or checkpoint it cannot use is one ``restart error: ...`` line,
@@ -21,7 +23,8 @@ import sys
 from pathlib import Path
 
 from .case import Case, CaseError, shipped_cases
-from .output.runfolder import RunFolderError
+from .messages import failure_line
+from .output.runfolder import RunFolderError, prepare_out_folder
 from .validation import VALIDATIONS
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -111,11 +114,11 @@ def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: boo
     try:
         case = Case.load(source, overrides)
         case.check_runnable()
-        simulation = _simulation(case, out_dir or Path("out") / case.name, quiet)
-    except CaseError as error:
+        out_dir = prepare_out_folder(out_dir or Path("out") / case.name)
+    except (CaseError, RunFolderError) as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
-    return _exit_code(simulation)
+    return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet)))
 
 
 def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
@@ -133,7 +136,7 @@ def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
     except (CaseError, RunFolderError) as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
-    return _exit_code(simulation)
+    return _guarded(lambda: _exit_code(simulation))
 
 
 def plot_run(run_dir: Path) -> int:
@@ -146,6 +149,16 @@ def plot_run(run_dir: Path) -> int:
         return EXIT_BAD_INPUT
     print(f"blockwave: {len(drawn)} figures redrawn in {run_dir}", file=sys.stderr)
     return EXIT_OK
+
+
+def _guarded(run) -> int:
+    """``run()``'s exit code; an exception outside the time loop (which ends its own
+    failures as ``failed``: setting the run up, writing its end) is one line, exit 1."""
+    try:
+        return run()
+    except Exception as error:  # noqa: BLE001 - the user gets one line, never a traceback
+        print(f"blockwave: run failed: {failure_line(error)}", file=sys.stderr)
+        return EXIT_RUN_FAILED
 
 
 def _exit_code(simulation) -> int:

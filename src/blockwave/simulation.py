@@ -36,9 +36,13 @@ gives no velocity scale.
 
 A run stops itself when the velocity stops being finite or exceeds a bound far
 above any physical speed of the case, when the step falls below 1e-12 of the end
-time, or when the scheme's pressure iterations fail to converge for 20 consecutive
-steps; it then writes ``status: "diverged"`` with the reason and keeps the last
-good state in ``fields``.
+time, when the scheme's pressure iterations fail to converge for 20 consecutive
+steps, or when the linear solver does not converge (:class:`~blockwave.flow.linsolve.NotConverged`);
+it then writes ``status: "diverged"`` with the reason and keeps the last good state in
+``fields``. Any other exception raised by a step (a failure no check foresaw) ends the
+run the same way with ``status: "failed"`` and a one-line reason, the exception's type
+and message with the time and step (:func:`~blockwave.messages.failure_line`): a run
+never ends in a traceback, and its folder holds the last committed state.
 
 Restart (``Simulation.restart(DIR)``, ``blockwave run --restart DIR``): the run in
 ``DIR`` goes on from its ``checkpoint.h5`` (:mod:`blockwave.output.checkpoint`), written
@@ -68,11 +72,13 @@ from .bodies.solids import SolidField
 from .case import Case
 from .constants import BODY_CELL_FRACTION, time_tolerance
 from .flow.differential import hydrostatic_pressure
+from .flow.linsolve import NotConverged
 from .flow.scheme import flow_scheme
 from .flow.state import FaceForcing, FlowState
 from .grid import BOTTOM, INFLOW, LEFT, RIGHT, TOP, Grid
 from .interrupt import StopOnSignals
 from .materials import Materials, Phase, mix
+from .messages import failure_line, one_line
 from .output.checkpoint import FILE_NAME as CHECKPOINT_FILE
 from .output.checkpoint import check_restartable, read_checkpoint, write_checkpoint
 from .output.recorder import Recorder
@@ -353,7 +359,11 @@ class Simulation:
                 while self._running(stop):
                     self._step(observers)
             except Divergence as error:
-                status, reason = "diverged", str(error)
+                status, reason = "diverged", one_line(str(error))
+            except NotConverged as error:
+                status, reason = "diverged", failure_line(error, self.state.t, self.state.step + 1)
+            except Exception as error:  # noqa: BLE001 - an unforeseen failure ends the run as one line
+                status, reason = "failed", failure_line(error, self.state.t, self.state.step + 1)
             if status == "ok" and stop.signal is not None:
                 self.stopped_by = stop.signal
                 status, reason = (
@@ -365,7 +375,7 @@ class Simulation:
                 )
             elif status == "ok" and self._ended_by is not None:
                 reason = self._ended_by
-            if status != "diverged":  # before finish: a restart takes back what finish adds
+            if status not in ("diverged", "failed"):  # before finish: a restart takes back what finish adds
                 self._write_checkpoint(recorder)
             wall = self.wall_seconds + time.perf_counter() - self._wall_start
             return recorder.finish(

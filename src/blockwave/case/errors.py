@@ -16,6 +16,11 @@ directly; the problems pydantic finds are translated by :func:`case_error_from`:
   section's path) and wording;
 * an unknown key lists the keys allowed in its section;
 * at most :data:`MAX_PROBLEMS_SHOWN` problems are shown, joined by ``; `` on the same line.
+
+The line stays short (:mod:`blockwave.messages`): a value longer than
+:data:`~blockwave.messages.VALUE_WIDTH` characters is elided in the middle, and problems
+that would take the line past :data:`~blockwave.messages.LINE_WIDTH` are left to a closing
+``and more: fix the above first``.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ import typing
 
 from pydantic import BaseModel, ValidationError
 
+from ..messages import LINE_WIDTH, VALUE_WIDTH, one_line
 from .writer import format_value
 
 MAX_PROBLEMS_SHOWN = 5
@@ -41,9 +47,20 @@ class CaseError(ValueError):
 
     def __init__(self, key: str, value=NO_VALUE, allowed: str = "", more: tuple[CaseError, ...] = ()):
         self.key, self.value, self.allowed = key, value, allowed
-        shown = "" if value is CaseError.NO_VALUE else f" = {format_value(value)}"
-        self.problem = " ".join(f"{key}{shown}: {allowed}".split())
-        super().__init__("case error: " + "; ".join(error.problem for error in (self, *more)))
+        shown = "" if value is CaseError.NO_VALUE else f" = {one_line(format_value(value), VALUE_WIDTH)}"
+        self.problem = one_line(f"{one_line(key, VALUE_WIDTH)}{shown}: {allowed}", LINE_WIDTH - len("case error: "))
+        super().__init__(_joined("case error: " + self.problem, [error.problem for error in more]))
+
+
+def _joined(line: str, problems: list[str]) -> str:
+    """``line`` and as many further ``problems`` as fit in :data:`LINE_WIDTH`."""
+    closing = "; and more: fix the above first"
+    for index, problem in enumerate(problems):
+        last = index == len(problems) - 1
+        if len(line) + 2 + len(problem) + (0 if last else len(closing)) > LINE_WIDTH:
+            return line + closing
+        line += "; " + problem
+    return line
 
 
 def case_error_from(error: ValidationError, data: dict, root: type[BaseModel]) -> CaseError:

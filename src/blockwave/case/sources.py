@@ -46,7 +46,7 @@ def read_source(source: str | Path) -> tuple[str, str]:
     raise CaseError(
         "case",
         str(source),
-        f"no such case file, and not a shipped case (shipped: {', '.join(sorted(shipped)) or 'none'})",
+        f"no such file, nor a shipped case ({', '.join(sorted(shipped)) or 'none'})",
     )
 
 

@@ -33,7 +33,8 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
   :data:`REUSE_KRYLOV_MAX` iterations the current matrix is refactorised and solved
   directly.
 * ``"ilu-gmres"``: incomplete LU (SuperLU's ILUTP, drop tolerance 1e-5, fill factor 20)
-  as the GMRES preconditioner, rebuilt every step.
+  as the GMRES preconditioner, rebuilt every step. A solve that does not reach
+  :data:`KRYLOV_RTOL` raises :class:`NotConverged` (the run ends ``diverged``).
 
 The speeds of the backends, and the solvers measured and not offered (algebraic multigrid,
 UMFPACK): docs/measurements.md.
@@ -260,6 +261,10 @@ class SuperLUReuse:
         return self._factors.solve(b)
 
 
+class NotConverged(RuntimeError):
+    """An iterative backend did not reach its tolerance; the message says which and how to avoid it."""
+
+
 class ILUGMRES:
     """GMRES preconditioned by an incomplete LU of the current matrix."""
 
@@ -276,7 +281,7 @@ class ILUGMRES:
         x, iterations, converged = _gmres(matrix, b, x0, ilu.solve, ILU_KRYLOV_MAX)
         self.krylov_iterations += iterations
         if not converged:
-            raise RuntimeError(
+            raise NotConverged(
                 f"ILU-preconditioned GMRES did not reach {KRYLOV_RTOL:g} in {ILU_KRYLOV_MAX} iterations;"
                 ' use [solver] linear = "pardiso" or "superlu"'
             )

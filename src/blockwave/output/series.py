@@ -12,9 +12,10 @@ had at the checkpoint, then appends: rows written after the checkpoint are not r
 ``summary.json`` is written by :func:`write_json_atomic`: to a temporary file in
 the same folder, fsynced, then renamed over the target with :func:`os.replace`,
 so a reader sees either the old summary or the new one, never half of one.
-NumPy scalars and arrays are converted to Python numbers and lists; NaN and
-infinity are written as ``NaN`` / ``Infinity`` (Python's :mod:`json` reads them
-back; strict JSON parsers do not).
+NumPy scalars and arrays are converted to Python numbers and lists; a number that is
+not finite (NaN, ±infinity: an undefined ratio, a diverged run's last measure) is
+written as ``null``, since JSON (RFC 8259) has no such numbers and strict readers
+(``jq``, JavaScript) refuse a file with ``NaN`` in it.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import json
+import math
 import numbers
 import os
 import tempfile
@@ -176,6 +178,20 @@ def _json_default(value: Any) -> Any:
     raise TypeError(f"cannot write {type(value).__name__} to JSON")
 
 
+def json_safe(data: Any) -> Any:
+    """``data`` as plain JSON values: NumPy converted, non-finite numbers ``None``."""
+    if isinstance(data, Mapping):
+        return {key: json_safe(value) for key, value in data.items()}
+    if isinstance(data, (list, tuple, np.ndarray)):
+        return [json_safe(value) for value in data]
+    if isinstance(data, np.generic):
+        data = data.item()
+    if isinstance(data, float) and not math.isfinite(data):
+        return None
+    return data
+
+
 def write_json_atomic(path: str | os.PathLike, data: Any) -> None:
-    """Write ``data`` as indented JSON to ``path`` atomically (see module docstring)."""
-    write_text_atomic(path, json.dumps(data, indent=2, default=_json_default) + "\n")
+    """Write ``data`` as indented, strict JSON to ``path`` atomically (see module docstring)."""
+    text = json.dumps(json_safe(data), indent=2, default=_json_default, allow_nan=False)
+    write_text_atomic(path, text + "\n")
