@@ -9,8 +9,9 @@ collision model), ``[[body]]`` and ``[[obstacle]]`` (the solids, :mod:`.solids`)
 ``[output]`` (what a run writes, and when). Every key is typed, ranged and documented by
 its field; it has a default or is required, and unknown keys are refused.
 
-Checks across keys run when a case is validated: one inflow side and its profile; bodies
-inside the domain, obstacles overlapping it; water inside it. Combinations that are valid
+Checks across keys run when a case is validated: one inflow side and its profile; a grid
+the machine can hold, an end time and output intervals within the bounds of a run
+(:mod:`.limits`); bodies inside the domain, obstacles overlapping it; water inside it. Combinations that are valid
 key by key but cannot run together are refused by :meth:`Case.check_runnable`, which a run
 calls before it starts. Any problem is one :class:`~blockwave.case.errors.CaseError` line.
 
@@ -36,6 +37,7 @@ from ..constants import DIVERGENCE_TOLERANCE
 from ..grid import KIND_CODES, LEFT, RIGHT, SIDES, Boundary, Grid
 from .errors import CaseError, case_error_from
 from .expressions import Expression, compile_expression
+from .limits import check_grid_memory, check_schedules
 from .overrides import apply_overrides
 from .regions import REGION_VARIABLES, region_fraction, region_holds_any
 from .section import Pair, Restitution, Section
@@ -266,6 +268,8 @@ class Case(Section):
 
     @model_validator(mode="after")
     def _fits_the_domain(self) -> Case:
+        check_grid_memory(self.domain.cells)
+        check_schedules(self.time.end, self.time.dt_max, self.output.every, self.output.checkpoint_every)
         self._check_gauges()
         self._check_solids()
         self._check_water_region()

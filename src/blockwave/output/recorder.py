@@ -31,6 +31,7 @@ on, and nothing is written for the checkpoint's own instant (it was logged alrea
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -48,6 +49,7 @@ from .series import CsvLog, check_log_size, write_json_atomic, write_text_atomic
 from .vtk import FieldWriter, cell_centred_velocity
 
 SERIES_COLUMNS = ["t", "dt", "water_volume", "kinetic_energy", "front_x", "max_div", "iterations", *ENERGY_COLUMNS]
+SCHEDULE_JUMP = 4  # intervals a schedule steps through one by one before it jumps
 BODY_COLUMNS = [
     "t",
     "id",
@@ -63,6 +65,27 @@ BODY_COLUMNS = [
     "deformation",
     "penalty_viscosity",
 ]
+
+
+def next_scheduled(scheduled: float, every: float, t: float, end: float) -> float:
+    """The first time of the schedule ``scheduled + k·every`` (k ≥ 0) after ``t`` (times within
+    :func:`~blockwave.constants.time_tolerance` of ``end`` being one instant).
+
+    The schedule steps one interval at a time, as a run meets it, unless ``t`` lies more
+    than :data:`SCHEDULE_JUMP` intervals ahead: then it jumps to the last multiple before
+    ``t`` at once, so an interval far below the step (or a long gap) costs no loop over the
+    intervals it skips. Where ``every`` is below the rounding of the times, the next time
+    is the first float after ``t``.
+    """
+    limit = t + time_tolerance(end)
+    if limit - scheduled > SCHEDULE_JUMP * every:
+        scheduled += math.floor((limit - scheduled) / every) * every
+    while scheduled <= limit:
+        advanced = scheduled + every
+        if advanced <= scheduled:
+            return math.nextafter(limit, math.inf)
+        scheduled = advanced
+    return scheduled
 
 
 def kinetic_energy(grid: Grid, rho_c: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
@@ -175,8 +198,7 @@ class Recorder:
         every = self.output.checkpoint_every
         if every is None or t < self.next_checkpoint_time - time_tolerance(self.case.time.end):
             return False
-        while self.next_checkpoint_time <= t + time_tolerance(self.case.time.end):
-            self.next_checkpoint_time += every
+        self.next_checkpoint_time = next_scheduled(self.next_checkpoint_time, every, t, self.case.time.end)
         return True
 
     def after_step(self, simulation, report) -> None:
@@ -275,8 +297,7 @@ class Recorder:
             )
         self.output_index += 1
         self.last_snapshot_step = state.step
-        while self.next_output_time <= state.t + time_tolerance(self.case.time.end):
-            self.next_output_time += self.output.every
+        self.next_output_time = next_scheduled(self.next_output_time, self.output.every, state.t, self.case.time.end)
 
     def finish(
         self,
