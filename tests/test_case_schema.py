@@ -112,3 +112,19 @@ def test_collision_clearance_below_one_and_a_half_cells_is_refused():
     with pytest.raises(CaseError) as error:
         Case.from_text(text + "clearance = 0.1\n").check_runnable()
     assert str(error.value).startswith("case error: collision.clearance = 0.1: at least 1.5 cells (0.15 m")
+
+
+def test_water_lighter_than_air_and_inviscid_water_are_refused():
+    fluids = (
+        "fluid = [{{ name = 'air', density = {air}, viscosity = 0.0 }},"
+        " {{ name = 'water', density = {water}, viscosity = {mu} }}]\n"
+    )
+    assert error_of(fluids.format(air=1000.0, water=1.2, mu=1e-3) + MINIMAL) == (
+        'case error: fluid.1.density = 1.2: "water" must be at least as dense as "air" (1000 kg/m³):'
+        " it is the fluid below"
+    )
+    assert error_of(fluids.format(air=1.2, water=1000.0, mu=0.0) + MINIMAL) == (
+        'case error: fluid.1.viscosity = 0.0: "water" needs a viscosity > 0: the bodies\' penalty viscosity'
+        " is a multiple of it"
+    )
+    assert Case.from_text(fluids.format(air=1.2, water=1.2, mu=1e-3) + MINIMAL).fluid_water.density == 1.2

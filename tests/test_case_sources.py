@@ -31,3 +31,14 @@ def test_toml_syntax_error_gives_the_line():
         "case error: case: line 8, column 7: invalid TOML (Invalid value)"
     )
     assert "line 3" in error_of('name = "x"\n\nsize = \n')
+
+
+def test_nesting_deeper_than_a_case_needs_is_one_line():
+    """A 1000-deep array (the parser's own recursion) and a 5000-part dotted key, in the
+    file or in --set, are refused before anything recurses over them."""
+    deep = MINIMAL + "[output]\ngauges = " + "[" * 1000 + "]" * 1000 + "\n"
+    assert error_of(deep) == "case error: case: invalid TOML (nested too deeply; at most 16 levels)"
+    dotted = ".".join(["a"] * 5000)
+    expected = "case error: time." + ".".join(["a"] * 16) + ": nested 17+ levels deep; a case nests at most 16"
+    assert error_of(MINIMAL.replace("[time]", f"[time]\n{dotted} = 1")) == expected
+    assert error_of(MINIMAL, [f"time.{dotted}=1"]) == expected

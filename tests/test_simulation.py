@@ -15,6 +15,7 @@ import pytest
 
 from blockwave.case import Case
 from blockwave.flow.linsolve import NotConverged
+from blockwave.run_checks import check_velocity
 from blockwave.simulation import Simulation
 
 SCHEMES = ["augmented-lagrangian", "projection"]
@@ -183,14 +184,14 @@ def test_velocity_check_names_the_worst_face():
     )
     u, v = np.zeros((9, 8)), np.zeros((8, 9))
     u[2, 3] = -0.5 * simulation.speed_limit
-    simulation._check_velocity(u, v)
+    check_velocity(simulation.grid, u, v, simulation.speed_limit, 0.0, 1)
     for position, value in (((4, 5), np.nan), ((6, 1), np.inf)):
         v[position] = value
         with pytest.raises(Divergence, match=r"\|v\| = (nan|inf) m/s .* at face \(4, 5\)"):
-            simulation._check_velocity(u, v)
+            check_velocity(simulation.grid, u, v, simulation.speed_limit, 0.0, 1)
     u[1, 7] = u[5, 2] = 2.0 * simulation.speed_limit
     with pytest.raises(Divergence, match=r"\|u\| = .* at face \(1, 7\) \(x = 0\.0\d+ m, y = 0\.\d+ m\)"):
-        simulation._check_velocity(u, v)
+        check_velocity(simulation.grid, u, v, simulation.speed_limit, 0.0, 1)
 
 
 TINY = """

@@ -18,7 +18,9 @@ directly; the problems pydantic finds are translated by :func:`case_error_from`:
 * at most :data:`MAX_PROBLEMS_SHOWN` problems are shown, joined by ``; `` on the same line.
 
 The line stays short (:mod:`blockwave.messages`): a value longer than
-:data:`~blockwave.messages.VALUE_WIDTH` characters is elided in the middle, and problems
+:data:`~blockwave.messages.VALUE_WIDTH` characters, or than the room a long rule leaves
+it (at least :data:`MIN_VALUE_WIDTH`), is elided in the middle, so is a rule too long for
+the line, and problems
 that would take the line past :data:`~blockwave.messages.LINE_WIDTH` are left to a closing
 ``and more: fix the above first``.
 """
@@ -33,6 +35,7 @@ from ..messages import LINE_WIDTH, VALUE_WIDTH, one_line
 from .writer import format_value
 
 MAX_PROBLEMS_SHOWN = 5
+MIN_VALUE_WIDTH = 24  # characters a value keeps however long the rule beside it
 
 
 class CaseError(ValueError):
@@ -47,8 +50,11 @@ class CaseError(ValueError):
 
     def __init__(self, key: str, value=NO_VALUE, allowed: str = "", more: tuple[CaseError, ...] = ()):
         self.key, self.value, self.allowed = key, value, allowed
-        shown = "" if value is CaseError.NO_VALUE else f" = {one_line(format_value(value), VALUE_WIDTH)}"
-        self.problem = one_line(f"{one_line(key, VALUE_WIDTH)}{shown}: {allowed}", LINE_WIDTH - len("case error: "))
+        width = LINE_WIDTH - len("case error: ")
+        key, allowed = one_line(key, VALUE_WIDTH), one_line(allowed, width - 2 * MIN_VALUE_WIDTH)
+        room = max(min(VALUE_WIDTH, width - len(key) - len(allowed) - 5), MIN_VALUE_WIDTH)
+        shown = "" if value is CaseError.NO_VALUE else f" = {one_line(format_value(value), room)}"
+        self.problem = f"{key}{shown}: {allowed}"
         super().__init__(_joined("case error: " + self.problem, [error.problem for error in more]))
 
 

@@ -5,7 +5,8 @@ then the key (``time.end``); an integer part indexes an array of tables (``body.
 the first ``[[body]]``). The value is read as a TOML value (``[64, 32]``, ``0.5``, ``true``,
 ``"text"``), and anything that is not one is taken as a plain string (``open``, ``x < 0.5``).
 Overrides are applied in order to the parsed TOML, before validation, so an overridden value
-is checked exactly as one written in the file; a missing table is created, a missing entry
+is checked exactly as one written in the file (a value nested too deeply for the TOML
+parser stays a string, refused by validation); a missing table is created, a missing entry
 of an array of tables is refused (an override does not invent a body), and so is a path
 through a value.
 """
@@ -38,7 +39,7 @@ def parse_override_value(text: str):
     """A TOML value (``[64, 32]``, ``0.5``, ``true``, ``"x"``), else the plain string."""
     try:
         parsed = tomllib.loads(f"value = {text}")
-    except tomllib.TOMLDecodeError:
+    except (tomllib.TOMLDecodeError, RecursionError):
         return text.strip()
     return parsed["value"] if list(parsed) == ["value"] else text.strip()
 

@@ -11,9 +11,11 @@ its field; it has a default or is required, and unknown keys are refused.
 
 Checks across keys run when a case is validated: one inflow side and its profile; a grid
 the machine can hold, an end time and output intervals within the bounds of a run
-(:mod:`.limits`); bodies inside the domain, obstacles overlapping it; water inside it. Combinations that are valid
-key by key but cannot run together are refused by :meth:`Case.check_runnable`, which a run
-calls before it starts. Any problem is one :class:`~blockwave.case.errors.CaseError` line.
+(:mod:`.limits`); water at least as dense as air, with a viscosity; bodies inside the
+domain, obstacles overlapping it, bodies wide enough for the grid and apart from each
+other and the obstacles (:mod:`.placement`); water inside it. Combinations that are valid
+key by key but cannot run together are refused by :meth:`Case.check_runnable`, which a
+run calls before it starts. Any problem is one :class:`~blockwave.case.errors.CaseError` line.
 
 Loading (:meth:`Case.load`): the text of a file or a shipped case (:mod:`.sources`), parsed
 as TOML, the ``--set`` overrides applied (:mod:`.overrides`), validated, pydantic's errors
@@ -39,10 +41,11 @@ from .errors import CaseError, case_error_from
 from .expressions import Expression, compile_expression
 from .limits import check_grid_memory, check_schedules
 from .overrides import apply_overrides
+from .placement import check_placement
 from .regions import REGION_VARIABLES, region_fraction, region_holds_any
 from .section import Pair, Restitution, Section
 from .solids import Body, Disc, Obstacle, Polygon
-from .sources import parse_toml, read_source
+from .sources import check_nesting, parse_toml, read_source
 from .writer import toml_document
 
 Side = Literal[SIDES]
@@ -270,10 +273,28 @@ class Case(Section):
     def _fits_the_domain(self) -> Case:
         check_grid_memory(self.domain.cells)
         check_schedules(self.time.end, self.time.dt_max, self.output.every, self.output.checkpoint_every)
+        self._check_fluids()
         self._check_gauges()
         self._check_solids()
         self._check_water_region()
         return self
+
+    def _check_fluids(self) -> None:
+        """Water below air needs it no lighter; the penalty and viscous scales start from its viscosity."""
+        names = [fluid.name for fluid in self.fluid]
+        water, air, index = self.fluid_water, self.fluid_air, names.index("water")
+        if water.density < air.density:
+            raise CaseError(
+                f"fluid.{index}.density",
+                water.density,
+                f'"water" must be at least as dense as "air" ({air.density:g} kg/m³): it is the fluid below',
+            )
+        if water.viscosity == 0.0:
+            raise CaseError(
+                f"fluid.{index}.viscosity",
+                0.0,
+                '"water" needs a viscosity > 0: the bodies\' penalty viscosity is a multiple of it',
+            )
 
     def _check_gauges(self) -> None:
         lx = self.domain.size[0]
@@ -292,6 +313,8 @@ class Case(Section):
             xmin, xmax, ymin, ymax = obstacle.extent()
             if xmax <= 0 or ymax <= 0 or xmin >= lx or ymin >= ly:
                 raise _placement_error("obstacle", index, obstacle, f"the obstacle must overlap {domain}")
+        (nx, ny), (lx, ly) = self.domain.cells, self.domain.size
+        check_placement(self.body, self.obstacle, max(lx / nx, ly / ny))
 
     def _check_water_region(self) -> None:
         if self.water is not None and not region_holds_any(self.water.expression(), self.grid()):
@@ -327,7 +350,7 @@ class Case(Section):
 
     @classmethod
     def from_dict(cls, data: dict, overrides: typing.Sequence[str] = ()) -> Case:
-        data = apply_overrides(copy.deepcopy(data), overrides)
+        data = check_nesting(apply_overrides(copy.deepcopy(check_nesting(data)), overrides))
         try:
             return cls.model_validate(data)
         except ValidationError as error:

@@ -5,7 +5,10 @@ The shipped cases are the ``*.toml`` files of the package data folder ``blockwav
 source tree); a case's name is its file name without ``.toml``. A source that is an existing
 file is read as such, whatever its name; otherwise it must be a shipped name. The text is
 parsed as TOML v1.0.0 by :mod:`tomllib`, whose syntax errors become one
-:class:`~blockwave.case.errors.CaseError` line with the line and column.
+:class:`~blockwave.case.errors.CaseError` line with the line and column. Parsed data nested
+deeper than :data:`MAX_NESTING` tables and arrays (a case needs five: ``body``, an entry,
+``vertices``, a point, a coordinate) is refused by :func:`check_nesting` before anything
+recurses over it, and so is text too deeply nested for the parser itself.
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import CaseError
+
+MAX_NESTING = 16  # levels of tables and arrays a case may nest (module docstring)
 
 
 def shipped_cases() -> dict[str, str]:
@@ -53,10 +58,32 @@ def read_source(source: str | Path) -> tuple[str, str]:
 def parse_toml(text: str, origin: str = "case") -> dict:
     """Parse TOML; a syntax error becomes one :class:`CaseError` line with its line number."""
     try:
-        return tomllib.loads(text)
+        return check_nesting(tomllib.loads(text), origin)
+    except RecursionError:
+        raise CaseError(
+            origin, CaseError.NO_VALUE, f"invalid TOML (nested too deeply; at most {MAX_NESTING} levels)"
+        ) from None
     except tomllib.TOMLDecodeError as error:
         message = str(error)
         where = re.search(r"\(at line (\d+), column (\d+)\)$", message)
         place = f"line {where[1]}, column {where[2]}" if where else "end of file"
         reason = re.sub(r"\s*\(at [^)]*\)$", "", message)
         raise CaseError(f"{origin}: {place}", CaseError.NO_VALUE, f"invalid TOML ({reason})") from None
+
+
+def check_nesting(data, origin: str = "case"):
+    """``data``, or a :class:`CaseError` naming the first key path nested deeper than
+    :data:`MAX_NESTING` (walked without recursion)."""
+    pending = [(data, ())]
+    while pending:
+        node, path = pending.pop()
+        if len(path) > MAX_NESTING:
+            key = ".".join(map(str, path)) or origin
+            raise CaseError(
+                key, CaseError.NO_VALUE, f"nested {len(path)}+ levels deep; a case nests at most {MAX_NESTING}"
+            )
+        if isinstance(node, dict):
+            pending += [(value, (*path, key)) for key, value in node.items()]
+        elif isinstance(node, list):
+            pending += [(value, (*path, index)) for index, value in enumerate(node)]
+    return data
