@@ -68,3 +68,11 @@ def test_solids_that_touch_are_accepted():
     solids = disc("body", 0.3, 0.25) + disc("body", 0.5, 0.25) + square("body", 0.6, 0.2) + square("body", 0.7, 0.2)
     solids += square("obstacle", 0.8, 0.2, moving=False)
     assert len(Case.from_text(with_section(solids)).body) == 4
+
+
+def test_a_body_whose_mass_rounds_to_zero_is_refused():
+    text = with_section(disc("body", 0.5, 0.25).replace("density = 500.0", "density = 5e-324"))
+    assert error_of(text) == (
+        "case error: body.0.density = 5e-324: gives the body a mass of 0 kg/m: its mass and moment of inertia must be"
+        " positive finite numbers"
+    )

@@ -9,6 +9,9 @@ and apart from each other.
   cell may cover no face at all, and a polygon's corners leave its fit singular sooner (the
   landslide wedge at 1.57 cells wide ends in a singular fit on its third step, at 1.89
   cells it runs; discs of 1.6 cells run in the tests).
+* Mass: a body's mass per metre (density × area) and its moment of inertia (about mass ×
+  width²) must be positive, finite floats: a density of 5e-324 kg/m³ gives a mass that
+  rounds to 0, and the rigid motion divides by it.
 * Overlap: two bodies, or a body and an obstacle, may touch at t = 0 but not overlap. The
   depth of overlap of two convex shapes is the smallest overlap of their projections on the
   separating-axis candidates (Gottschalk, Lin & Manocha 1996): the edge normals of the
@@ -42,6 +45,15 @@ def check_placement(bodies: list, obstacles: list, cell: float) -> None:
                 getattr(solid, key),
                 f"{width / cell:.3g} cells wide, below the {minimum:g} cells ({minimum * cell:.4g} m) a {solid.shape}"
                 " body needs on this grid: refine domain.cells",
+            )
+        area = np.pi * solid.radius**2 if solid.shape == "disc" else abs(solid.area)
+        mass = solid.density * area
+        if not (np.isfinite(mass * width**2) and mass * width**2 > np.finfo(float).tiny):
+            raise CaseError(
+                f"{section}.{index}.density",
+                solid.density,
+                f"gives the body a mass of {mass:.3g} kg/m: its mass and moment of inertia must be positive"
+                " finite numbers",
             )
     others = shapes + [("obstacle", index, solid, _outline(solid)) for index, solid in enumerate(obstacles)]
     for n, (section, index, solid, outline) in enumerate(shapes):
