@@ -1,13 +1,13 @@
 # blockwave: `make demo` runs the shipped landslide case (gauge plot and movie into out/$(CASE)/),
 # `make test` the test suite; `make test-fast` skips the slow physics validations, `make lint`
-# checks style (ruff), `make format` applies it. Each creates .venv and installs the package first.
+# checks style (ruff), `make format` applies it, `make fuzz` runs the long fuzz profile. Each creates .venv and installs the package first.
 PYTHON ?= python3
 VENV ?= .venv
 CASE ?= landslide-discs
 BIN := $(VENV)/bin
 LINTED := src tests benchmarks tools
 
-.PHONY: demo test test-fast lint format bench clean
+.PHONY: demo test test-fast fuzz lint format bench clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,9 @@ test: $(VENV)/.installed
 
 test-fast: $(VENV)/.installed
 	$(BIN)/python -m pytest -q -m "not slow"
+
+fuzz: $(VENV)/.installed
+	BLOCKWAVE_FUZZ_EXAMPLES=5000 $(BIN)/python -m pytest -q tests/test_cli_fuzz.py --hypothesis-show-statistics
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check $(LINTED)
