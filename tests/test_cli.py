@@ -222,3 +222,11 @@ def test_a_failure_while_setting_up_the_run_is_one_line_exit_1(capsys, case_file
     code, _, stderr = run_cli(capsys, "run", case_file(GOOD), "--out", str(tmp_path / "o"))
     assert code == cli.EXIT_RUN_FAILED
     assert stderr == "blockwave: run failed: MemoryError: Unable to allocate 7.3 EiB\n"
+
+
+def test_a_warning_is_one_line(capsys):
+    import warnings
+
+    cli.main(["cases"])
+    warnings.warn("polygon bodies meet walls\nby their outline", UserWarning, stacklevel=1)
+    assert capsys.readouterr().err == "blockwave: warning: UserWarning: polygon bodies meet walls by their outline\n"

@@ -12,7 +12,8 @@ run in DIR from its checkpoint, with the case DIR holds (``--set time.end=...`` 
 a later end); a folder or checkpoint it cannot use is one ``restart error: ...`` line,
 exit 2. ``plot DIR`` redraws the figures of a run from its files
 (:mod:`blockwave.output.figures`); ``plot error: ...``, exit 2, when a file is missing.
-``validate NAME [options]`` runs one of the validations of
+A warning (a polygon's simplified contacts, a floating-point overflow) is one
+``blockwave: warning: ...`` line. ``validate NAME [options]`` runs one of the validations of
 :mod:`blockwave.validation` (its options follow the name) and exits 0 when it passes.
 """
 
@@ -20,10 +21,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from .case import Case, CaseError, shipped_cases
-from .messages import failure_line
+from .messages import failure_line, one_line
 from .output.runfolder import RunFolderError, prepare_out_folder
 from .validation import VALIDATIONS
 
@@ -78,7 +80,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one ``blockwave: warning: ...`` line on stderr (no source line quoted)."""
+    print(f"blockwave: warning: {one_line(f'{category.__name__}: {message}')}", file=file or sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
+    warnings.showwarning = show_warning
     parser = build_parser()
     arguments = parser.parse_args(argv)
     if arguments.command == "cases":
