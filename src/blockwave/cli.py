@@ -3,14 +3,17 @@
 ``run`` loads and validates the case (a file or a shipped name, with ``--set
 key.path=value`` overrides), then runs it into ``--out`` (default
 ``out/<case name>``). A bad case prints one ``case error: ...`` line on stderr,
-writes nothing and exits with status 2; a finished run exits 0 when its status is
-``ok``, 1 when it ``diverged``, and 128 + the signal number when SIGINT (130) or SIGTERM
+writes nothing and exits with status 2; an output folder that cannot be written is one
+``run error: ...`` line, exit 2; a finished run exits 0 when its status is
+``ok``, 1 when it ``diverged`` or ``failed`` (and when setting the run up fails: one
+``blockwave: run failed: ...`` line), and 128 + the signal number when SIGINT (130) or SIGTERM
 (143) interrupted it (:mod:`blockwave.interrupt`). ``run --restart DIR`` continues the
 run in DIR from its checkpoint, with the case DIR holds (``--set time.end=...`` may give
 a later end); a folder or checkpoint it cannot use is one ``restart error: ...`` line,
 exit 2. ``plot DIR`` redraws the figures of a run from its files
 (:mod:`blockwave.output.figures`); ``plot error: ...``, exit 2, when a file is missing.
-``validate NAME [options]`` runs one of the validations of
+A warning (a polygon's simplified contacts, a floating-point overflow) is one
+``blockwave: warning: ...`` line. ``validate NAME [options]`` runs one of the validations of
 :mod:`blockwave.validation` (its options follow the name) and exits 0 when it passes.
 """
 
@@ -18,10 +21,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
 
 from .case import Case, CaseError, shipped_cases
-from .output.runfolder import RunFolderError
+from .messages import failure_line, one_line
+from .output.runfolder import RunFolderError, prepare_out_folder
 from .validation import VALIDATIONS
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -75,7 +80,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as one ``blockwave: warning: ...`` line on stderr (no source line quoted)."""
+    print(f"blockwave: warning: {one_line(f'{category.__name__}: {message}')}", file=file or sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
+    warnings.showwarning = show_warning
     parser = build_parser()
     arguments = parser.parse_args(argv)
     if arguments.command == "cases":
@@ -111,11 +122,11 @@ def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: boo
     try:
         case = Case.load(source, overrides)
         case.check_runnable()
-        simulation = _simulation(case, out_dir or Path("out") / case.name, quiet)
-    except CaseError as error:
+        out_dir = prepare_out_folder(out_dir or Path("out") / case.name)
+    except (CaseError, RunFolderError) as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
-    return _exit_code(simulation)
+    return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet)))
 
 
 def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
@@ -133,7 +144,7 @@ def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
     except (CaseError, RunFolderError) as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
-    return _exit_code(simulation)
+    return _guarded(lambda: _exit_code(simulation))
 
 
 def plot_run(run_dir: Path) -> int:
@@ -146,6 +157,16 @@ def plot_run(run_dir: Path) -> int:
         return EXIT_BAD_INPUT
     print(f"blockwave: {len(drawn)} figures redrawn in {run_dir}", file=sys.stderr)
     return EXIT_OK
+
+
+def _guarded(run) -> int:
+    """``run()``'s exit code; an exception outside the time loop (which ends its own
+    failures as ``failed``: setting the run up, writing its end) is one line, exit 1."""
+    try:
+        return run()
+    except Exception as error:  # noqa: BLE001 - the user gets one line, never a traceback
+        print(f"blockwave: run failed: {failure_line(error)}", file=sys.stderr)
+        return EXIT_RUN_FAILED
 
 
 def _exit_code(simulation) -> int:
