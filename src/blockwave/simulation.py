@@ -67,6 +67,7 @@ from .bodies.ensemble import Ensemble
 from .bodies.solids import SolidField
 from .case import Case
 from .constants import BODY_CELL_FRACTION, time_tolerance
+from .flow.absorbing import AbsorbingZones
 from .flow.differential import hydrostatic_pressure
 from .flow.scheme import flow_scheme
 from .flow.state import FaceForcing, FlowState
@@ -112,6 +113,7 @@ class Simulation:
         self.gravity = np.asarray(case.physics.gravity, dtype=float)
         self.gravity_magnitude = float(np.linalg.norm(self.gravity))
         self.scheme = flow_scheme(case.solver, self.grid, self.boundary)
+        self.absorbing = AbsorbingZones.of(case, self.grid, self.gravity_magnitude)
         self.out_dir = Path(out_dir) if out_dir is not None else Path("out") / case.name
         self.quiet = quiet
         self.ensemble = Ensemble(
@@ -127,6 +129,7 @@ class Simulation:
         self.timings = {"assembly": 0.0, "factorisation": 0.0, "iterations": 0.0, "vof": 0.0, "bodies": 0.0}
         self.moved_water = 0.0
         self.water_inflow = np.zeros(1)  # net water volume in through open sides
+        self.water_absorbed = 0.0  # net water volume the absorbing zones added (negative: removed)
         self.speed_limit = speed_limit(case, self.boundary, self.ensemble.state.V)
         self.stalled_steps = 0  # consecutive steps the scheme's pressure iteration did not converge
         self.wall_seconds = 0.0  # of the earlier parts of a restarted run
@@ -155,6 +158,7 @@ class Simulation:
         accumulators = {
             "moved_water": self.moved_water,
             "water_inflow": self.water_inflow.copy(),
+            "water_absorbed": self.water_absorbed,
             "wall_seconds": wall_seconds,
             "stalled_steps": self.stalled_steps,
             "timings": dict(self.timings),
@@ -173,6 +177,7 @@ class Simulation:
         accumulators = saved["simulation"]
         self.moved_water = float(accumulators["moved_water"])
         self.water_inflow = np.array(accumulators["water_inflow"], dtype=np.float64).reshape(1)
+        self.water_absorbed = float(accumulators["water_absorbed"])
         self.wall_seconds = float(accumulators["wall_seconds"])
         self.stalled_steps = int(accumulators["stalled_steps"])
         self.timings.update({name: float(value) for name, value in accumulators["timings"].items()})
@@ -206,6 +211,15 @@ class Simulation:
             v[:, 0] = normal[BOTTOM]
         if kinds[TOP] == INFLOW:
             v[:, -1] = normal[TOP]
+
+    def set_flow(self, u: np.ndarray, v: np.ndarray, water: np.ndarray) -> None:
+        """Start from the velocity ``u``, ``v`` and the water fraction ``water`` instead of the
+        case's (a validation's initial wave), with the hydrostatic pressure of that water."""
+        self.state.u, self.state.v = np.array(u, dtype=np.float64), np.array(v, dtype=np.float64)
+        self.state.water = np.minimum(np.array(water, dtype=np.float64), self.solid.room)
+        self.wet = bool(np.any(self.state.water > 0.0))
+        self.current_materials = materials = self.materials(self.state.water, self.solid)
+        self.state.p = hydrostatic_pressure(self.grid, self.boundary, materials.rho_v, self.gravity[1])
 
     def materials(self, water: np.ndarray, solid: SolidField) -> Materials:
         return mix(self.grid, water, self.air, self.water, solid)
@@ -282,6 +296,9 @@ class Simulation:
             )
         water, moved = redistribute_excess(water, room, self.grid)
         self.moved_water += moved
+        if self.absorbing is not None:
+            water, added = self.absorbing.relax_water(water, room, dt)
+            self.water_absorbed += added
         self.timings["vof"] += time.perf_counter() - started
         return water
 
@@ -297,7 +314,11 @@ class Simulation:
         force_v = materials.rho_v * self.gravity[1]
         if drive is not None:
             force_u, force_v = force_u + drive[0], force_v + drive[1]
-        result = self.scheme.step(self.state, materials, FaceForcing(force_u, force_v, self._penalty(brinkman)), dt)
+        penalty = self._penalty(brinkman)
+        if self.absorbing is not None:
+            damping = self.absorbing.penalty(materials.rho_u, materials.rho_v)
+            penalty = damping if penalty is None else penalty + damping
+        result = self.scheme.step(self.state, materials, FaceForcing(force_u, force_v, penalty), dt)
         if self.ensemble.count:
             result = self.scheme.hold_bodies_rigid(result, self.solid.footprints, self.ensemble.state.X, materials, dt)
         self.timings["assembly"] += result.t_assembly
@@ -377,6 +398,7 @@ class Simulation:
                 self.timings,
                 self.moved_water,
                 float(self.water_inflow[0]),
+                self.water_absorbed,
             )
 
     def _running(self, stop: StopOnSignals) -> bool:

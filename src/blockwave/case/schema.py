@@ -5,14 +5,16 @@ A case file is TOML with the top-level keys ``name`` and ``description`` and the
 of each side, and the profile of an inflow side), two ``[[fluid]]`` tables (air and water),
 ``[water]`` (where the water is at t = 0), ``[physics]`` (gravity), ``[time]`` (end time and
 time-step control), ``[solver]`` (the flow scheme and its controls), ``[collision]`` (the
-collision model), ``[[body]]`` and ``[[obstacle]]`` (the solids, :mod:`.solids`) and
-``[output]`` (what a run writes, and when). Every key is typed, ranged and documented by
-its field; it has a default or is required, and unknown keys are refused.
+collision model), ``[[body]]`` and ``[[obstacle]]`` (the solids, :mod:`.solids`),
+``[absorbing]`` (sponge layers along the sides) and ``[output]`` (what a run writes, and
+when). Every key is typed, ranged and documented by its field; it has a default or is
+required, and unknown keys are refused.
 
 Checks across keys run when a case is validated: one inflow side and its profile; bodies
-inside the domain, obstacles overlapping it; water inside it. Combinations that are valid
-key by key but cannot run together are refused by :meth:`Case.check_runnable`, which a run
-calls before it starts. Any problem is one :class:`~blockwave.case.errors.CaseError` line.
+inside the domain, obstacles overlapping it; water inside it; absorbing zones shorter than
+the domain. Combinations that are valid key by key but cannot run together are refused by
+:meth:`Case.check_runnable`, which a run calls before it starts. Any problem is one
+:class:`~blockwave.case.errors.CaseError` line.
 
 Loading (:meth:`Case.load`): the text of a file or a shipped case (:mod:`.sources`), parsed
 as TOML, the ``--set`` overrides applied (:mod:`.overrides`), validated, pydantic's errors
@@ -213,6 +215,17 @@ class Collision(Section):
     )
 
 
+class Absorbing(Section):
+    """Absorbing zones (sponge layers, :mod:`blockwave.flow.absorbing`) along the sides."""
+
+    left: float = Field(default=0.0, ge=0, description="m of the zone along x = 0 (0: none)")
+    right: float = Field(default=0.0, ge=0, description="m of the zone along x = Lx (0: none)")
+    bottom: float = Field(default=0.0, ge=0, description="m of the zone along y = 0, velocity only (0: none)")
+    top: float = Field(default=0.0, ge=0, description="m of the zone along y = Ly, velocity only (0: none)")
+    level: float = Field(gt=0, description="still-water level y in m the left/right zones relax the surface to")
+    damping: float | None = Field(default=None, gt=0, description="σ_max in 1/s at the side (default 2 √(g / level))")
+
+
 class Output(Section):
     """What a run writes, and when."""
 
@@ -247,6 +260,7 @@ class Case(Section):
     collision: Collision = Field(default_factory=Collision, description="collision model settings")
     body: list[Body] = Field(default=[], description="moving rigid bodies, ids from 1 in this order")
     obstacle: list[Obstacle] = Field(default=[], description="fixed solids")
+    absorbing: Absorbing | None = Field(default=None, description="absorbing zones along the sides; omitted: none")
     output: Output = Field(default_factory=Output, description="what to write and when")
 
     # ------------------------------------------------------------ checks
@@ -269,7 +283,25 @@ class Case(Section):
         self._check_gauges()
         self._check_solids()
         self._check_water_region()
+        self._check_absorbing()
         return self
+
+    def _check_absorbing(self) -> None:
+        if self.absorbing is None:
+            return
+        lx, ly = self.domain.size
+        zones = self.absorbing
+        for first, second, extent in (("left", "right", lx), ("bottom", "top", ly)):
+            length = getattr(zones, first) + getattr(zones, second)
+            if length >= extent:
+                raise CaseError(
+                    f"absorbing.{first}",
+                    getattr(zones, first),
+                    f"the {first} and {second} zones together ({length:g} m) must be shorter"
+                    f" than the domain ({extent:g} m)",
+                )
+        if zones.level >= ly:
+            raise CaseError("absorbing.level", zones.level, f"must be below the top of the domain, < {ly:g}")
 
     def _check_gauges(self) -> None:
         lx = self.domain.size[0]

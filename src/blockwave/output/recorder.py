@@ -288,6 +288,7 @@ class Recorder:
         timings: dict,
         moved_water: float,
         water_inflow: float,
+        water_absorbed: float = 0.0,
     ) -> dict:
         self.progress.__exit__(None, None, None)
         if state.step != self.last_snapshot_step:
@@ -305,10 +306,11 @@ class Recorder:
             "time": state.t,
             "wall_seconds": wall,
             "cell_steps_per_second": cell_steps / wall if wall > 0 else 0.0,
-            "water_volume_error": (volume - self.initial_volume - water_inflow) / self.initial_volume
+            "water_volume_error": (volume - self.initial_volume - water_inflow - water_absorbed) / self.initial_volume
             if self.initial_volume
             else 0.0,
             "water_through_boundaries": water_inflow,
+            "water_added_by_absorbing_zones": water_absorbed,
             "water_moved_by_bodies": moved_water,
             "status": status,
             "reason": reason,
