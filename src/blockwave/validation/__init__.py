@@ -16,6 +16,7 @@ VALIDATIONS = {
     "falling-disc": "falling_disc",  # Glowinski et al.'s sedimentation of a disc
     "water-entry": "water_entry",  # a disc dropped into water; Greenhow & Lin's cylinder entry
     "landslide-wedge": "landslide_wedge",  # a wedge sliding into water against frictionless motion
+    "solitary-wave": "solitary_wave",  # a solitary wave in a flume: celerity, amplitude, reflection
 }
 
 
