@@ -13,7 +13,7 @@ def test_solitary_wave_at_ten_cells_per_depth(tmp_path):
     per depth meet the issue's 1 % and 3 %): celerity within 2 % of √(g(h + a)) (measured
     0.986), amplitude loss after 20 h below 5 % (measured 3.2 %), reflection from the 12 h
     absorbing zone below the issue's 5 % (measured 1.9 %), and the water balance with the zone's
-    removal counted closing to 1e-10 (measured 1.4e-13)."""
+    removal counted closing to 1e-10 (measured 1.8e-13)."""
     args = ["validate", "solitary-wave", "--cells-per-depth", "10", "--out", str(tmp_path)]
     assert main(args) == 0
     (row,) = json.loads((tmp_path / "solitary-wave.json").read_text())

@@ -18,8 +18,9 @@ crest, the largest water column height and its position refined by a parabola th
 three columns around it; the celerity is the slope of a least-squares line through the
 crest positions from x0 + 2 h to x0 + 20 h, compared with c; the amplitude loss is
 ``1 − η_max / a`` when the crest has travelled 20 h (``--travel-only`` ends the run there).
-A gauge 12 h before the zone records the incident crest and, after half the time a wave
-takes to go to the zone and back, the largest |η| that comes back: the reflection coefficient is the ratio of the two.
+A gauge 12 h before the zone records the incident crest and, from half the time a wave
+takes to go to the zone and back on, the largest |η| that comes back until what the wall
+behind the zone reflects has passed the gauge: the reflection coefficient is the ratio of the two.
 
 Pass (issue 17): every run, reflection coefficient ≤ 5 % and water volume balance (the
 zone's removal counted) within 1e-10; at 20 cells per h or more and a/h ≤ 0.1, celerity
@@ -133,7 +134,7 @@ def measure(cells_per_depth: int, amplitude: float, zone: float, out: Path, trav
     c = math.sqrt(G * (h + a))
     gauge = (START + TRAVEL) * h
     to_zone = GAUGE_BEFORE_ZONE * h
-    end = (TRAVEL * h + 2.0 * to_zone) / c + 6.0 * h / c
+    end = (TRAVEL * h + 2.0 * (to_zone + zone * h)) / c + 6.0 * h / c  # what the side wall sends back too
     case = flume_case(cells_per_depth, amplitude, zone, end)
     simulation = Simulation(case, out_dir=out / case.name, quiet=True)
     simulation.set_flow(*initial_flow(simulation.grid, a, h, START * h))
