@@ -5,17 +5,19 @@ A case file is TOML with the top-level keys ``name`` and ``description`` and the
 of each side, and the profile of an inflow side), two ``[[fluid]]`` tables (air and water),
 ``[water]`` (where the water is at t = 0), ``[physics]`` (gravity), ``[time]`` (end time and
 time-step control), ``[solver]`` (the flow scheme and its controls), ``[collision]`` (the
-collision model), ``[[body]]`` and ``[[obstacle]]`` (the solids, :mod:`.solids`) and
-``[output]`` (what a run writes, and when). Every key is typed, ranged and documented by
-its field; it has a default or is required, and unknown keys are refused.
+collision model), ``[[body]]`` and ``[[obstacle]]`` (the solids, :mod:`.solids`),
+``[absorbing]`` (sponge layers along the sides) and ``[output]`` (what a run writes, and
+when). Every key is typed, ranged and documented by its field; it has a default or is
+required, and unknown keys are refused.
 
 Checks across keys run when a case is validated: one inflow side and its profile; a grid
 the machine can hold, an end time and output intervals within the bounds of a run
 (:mod:`.limits`); water at least as dense as air, with a viscosity; bodies inside the
 domain, obstacles overlapping it, bodies wide enough for the grid and apart from each
-other and the obstacles (:mod:`.placement`); water inside it. Combinations that are valid
-key by key but cannot run together are refused by :meth:`Case.check_runnable`, which a
-run calls before it starts. Any problem is one :class:`~blockwave.case.errors.CaseError` line.
+other and the obstacles (:mod:`.placement`); water inside it; absorbing zones shorter than
+the domain (:mod:`.absorbing`). Combinations that are valid key by key but cannot run
+together are refused by :meth:`Case.check_runnable`, which a run calls before it starts.
+Any problem is one :class:`~blockwave.case.errors.CaseError` line.
 
 Loading (:meth:`Case.load`): the text of a file or a shipped case (:mod:`.sources`), parsed
 as TOML, the ``--set`` overrides applied (:mod:`.overrides`), validated, pydantic's errors
@@ -44,6 +46,7 @@ from ..constants import (
     UZAWA_ITERATIONS,
 )
 from ..grid import KIND_CODES, LEFT, RIGHT, SIDES, Boundary, Grid
+from .absorbing import Absorbing
 from .errors import CaseError, case_error_from
 from .expressions import Expression, compile_expression
 from .limits import check_grid_memory, check_schedules
@@ -259,6 +262,7 @@ class Case(Section):
     collision: Collision = Field(default_factory=Collision, description="collision model settings")
     body: list[Body] = Field(default=[], description="moving rigid bodies, ids from 1 in this order")
     obstacle: list[Obstacle] = Field(default=[], description="fixed solids")
+    absorbing: Absorbing | None = Field(default=None, description="absorbing zones along the sides; omitted: none")
     output: Output = Field(default_factory=Output, description="what to write and when")
 
     # ------------------------------------------------------------ checks
@@ -284,6 +288,8 @@ class Case(Section):
         self._check_gauges()
         self._check_solids()
         self._check_water_region()
+        if self.absorbing is not None:
+            self.absorbing.check_fits(self.domain.size)
         return self
 
     def _check_fluids(self) -> None:
