@@ -22,7 +22,7 @@ A gauge 12 h before the zone records the incident crest and, from half the time 
 takes to go to the zone and back on, the largest |η| that comes back until what the wall
 behind the zone reflects has passed the gauge: the reflection coefficient is the ratio of the two.
 
-Pass (issue 17): every run, reflection coefficient ≤ 5 % and water volume balance (the
+Pass: every run, reflection coefficient ≤ 5 % and water volume balance (the
 zone's removal counted) within 1e-10; at 20 cells per h or more and a/h ≤ 0.1, celerity
 within 1 % of c and amplitude loss below 3 % too. The measured table is in
 docs/measurements.md. The flow scheme is the projection (a run at 20 cells per h takes
