@@ -81,6 +81,15 @@ def test_inflow_on_top_is_a_function_of_x():
     assert np.allclose(boundary.tangential[TOP], grid.xf)
 
 
+def test_an_inflow_beyond_the_incompressible_range_is_refused():
+    """1.6e16 m/s is no water flow; the incompressible model holds up to Mach 0.3 in air."""
+    case = Case.from_text(with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '1.6e16' }\n"))
+    with pytest.raises(CaseError, match=r'boundary.inflow.u = "1.6e16": reaches 1.6e\+16 m/s; .* at most 100 m/s'):
+        case.boundary_conditions(case.grid())
+    fast = Case.from_text(with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '99' }\n"))
+    assert fast.boundary_conditions(fast.grid()).normal[0].max() == 99.0
+
+
 def test_non_finite_inflow_is_refused_when_evaluated():
     case = Case.from_text(
         with_section("[boundary]\nleft = 'inflow'\ninflow = { side = 'left', u = '1/(y - 0.025)' }\n")

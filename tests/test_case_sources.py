@@ -26,6 +26,16 @@ def test_unknown_source_lists_the_shipped_cases():
         Case.load("no-such-case")
 
 
+def test_a_folder_is_named_as_a_folder_and_a_run_folder_points_to_restart(tmp_path):
+    with pytest.raises(CaseError, match=r'^case error: case = ".*": is a folder, not a case file$'):
+        Case.load(tmp_path)
+    (tmp_path / "case.toml").write_text(MINIMAL)
+    with pytest.raises(
+        CaseError, match=r"is a folder, not a case file \(to continue the run in it: blockwave run --restart DIR\)$"
+    ):
+        Case.load(tmp_path)
+
+
 def test_toml_syntax_error_gives_the_line():
     assert error_of(MINIMAL + "cfl = = 0.3\n").startswith(
         "case error: case: line 8, column 7: invalid TOML (Invalid value)"

@@ -96,6 +96,12 @@ BAD_CASES = [
         ["--set", "output.movie=true", "--set", "output.fields=false"],
         "case error: output.movie = true: needs output.fields = true",
     ),
+    (
+        "inflow beyond the incompressible range",
+        GOOD,
+        ["--set", "boundary.left=inflow", "--set", 'boundary.inflow={side="left", u="1.6e16"}'],
+        'case error: boundary.inflow.u = "1.6e16": reaches 1.6e+16 m/s',
+    ),
 ]
 
 

@@ -64,6 +64,9 @@ PositivePair = Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=2
 CellCounts = Annotated[list[Annotated[int, Field(ge=4)]], Field(min_length=2, max_length=2)]
 
 
+MAX_INFLOW_SPEED = 100.0  # m/s: Mach 0.3 in air, where compressibility stays below ~5 % of the density
+
+
 class Domain(Section):
     """The rectangle ``[0, Lx] × [0, Ly]`` and its grid."""
 
@@ -349,6 +352,8 @@ class Case(Section):
                 f"at least 1.5 cells ({1.5 * cell:.4g} m on this grid) or 0: penalised bodies lock to a"
                 " wall within about one cell",
             )
+        if self.boundary.inflow is not None:
+            self.boundary_conditions(self.grid())  # the inflow profile finite and in range on its side
 
     # ------------------------------------------------------------ loading
     @classmethod
@@ -414,6 +419,14 @@ class Case(Section):
         if not np.all(np.isfinite(values)):
             raise CaseError(
                 f"boundary.inflow.{component}", getattr(inflow, component), "is not finite everywhere on the side"
+            )
+        fastest = float(np.max(np.abs(values), initial=0.0))
+        if fastest > MAX_INFLOW_SPEED:
+            raise CaseError(
+                f"boundary.inflow.{component}",
+                getattr(inflow, component),
+                f"reaches {fastest:.3g} m/s; the flow is incompressible only well below the speed of sound:"
+                f" at most {MAX_INFLOW_SPEED:g} m/s (Mach 0.3 in air)",
             )
         return values
 

@@ -48,6 +48,9 @@ def read_source(source: str | Path) -> tuple[str, str]:
             raise CaseError("case", str(source), f"cannot be read ({error})") from None
     if str(source) in shipped:
         return shipped[str(source)].read_text(encoding="utf-8"), f"{source}.toml"
+    if path.is_dir():
+        hint = " (to continue the run in it: blockwave run --restart DIR)" if (path / "case.toml").is_file() else ""
+        raise CaseError("case", str(source), f"is a folder, not a case file{hint}")
     raise CaseError(
         "case",
         str(source),
