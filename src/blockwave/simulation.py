@@ -183,9 +183,8 @@ class Simulation:
         accumulators = saved["simulation"]
         self.moved_water = float(accumulators["moved_water"])
         self.water_inflow = np.array(accumulators["water_inflow"], dtype=np.float64).reshape(1)
-        self.water_absorbed = float(
-            accumulators.get("water_absorbed", 0.0)
-        )  # checkpoints of runs without zones may lack it
+        # a checkpoint without this accumulator comes from a run no zone added water to
+        self.water_absorbed = float(accumulators.get("water_absorbed", 0.0))
         self.wall_seconds = float(accumulators["wall_seconds"])
         self.stalled_steps = int(accumulators["stalled_steps"])
         self.timings.update({name: float(value) for name, value in accumulators["timings"].items()})
