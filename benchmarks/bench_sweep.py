@@ -8,9 +8,14 @@ scheme, about a minute a point on one core at the default ``--end``. The points 
 from nothing each time: one after another as ``blockwave run`` processes (what a shell loop
 over the points does: the same process per point as the sweep's), then as ``blockwave sweep
 --jobs N`` (its LocalCluster's start-up included). The ratio sweep / one-after-another is
-the measure; on N free cores it tends to 1/N plus the cluster's start-up over the total. The
-load average before and after is printed with it, since the machine may be shared. The last
-line is the result, one line.
+the measure; on N free cores it tends to 1/N plus the cluster's start-up over the total.
+
+Its peer, measured in the same run, is what the machine itself gives N processes: the same
+points as ``blockwave run`` processes, N at a time with no Dask (what ``xargs -P N`` does).
+Its ratio to one-after-another is the machine's ceiling for N independent runs (shared caches,
+memory bandwidth, how the host schedules the cores), and sweep / N-at-a-time is what Dask
+costs on top. The load average before and after is printed with it, since the machine may be
+shared. The last line is the result, one line.
 """
 
 from __future__ import annotations
@@ -36,16 +41,33 @@ range = {{ start = 1010.0, stop = 1100.0, num = {points} }}
 """
 
 
-def one_after_another(study_file: Path, out: Path) -> float:
-    """Seconds to run every point of the study as its own ``blockwave run``, in turn."""
+def point_commands(study_file: Path, out: Path) -> list[list[str]]:
+    """The ``blockwave run`` command of every point of the study, its folder under ``out``."""
     study, folder = read_study(study_file)
-    started = time.perf_counter()
+    commands = []
     for point in study_points(study, folder):
         point_dir = out / point.id
         point_dir.mkdir(parents=True)
         (point_dir / "case.toml").write_text(point.case_toml, encoding="utf-8")
-        run = [sys.executable, "-m", "blockwave", "run", str(point_dir / "case.toml"), "--out", str(point_dir)]
-        subprocess.run([*run, "--quiet"], check=True, capture_output=True)
+        commands.append(
+            [sys.executable, "-m", "blockwave", "run", str(point_dir / "case.toml"), "--out", str(point_dir), "--quiet"]
+        )
+    return commands
+
+
+def processes_at_a_time(study_file: Path, out: Path, jobs: int) -> float:
+    """Seconds to run every point as its own ``blockwave run``, ``jobs`` processes at a time."""
+    waiting = point_commands(study_file, out)
+    started = time.perf_counter()
+    running: list[subprocess.Popen] = []
+    while waiting or running:
+        while waiting and len(running) < jobs:
+            running.append(subprocess.Popen(waiting.pop(0), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        time.sleep(0.02)
+        for process in [p for p in running if p.poll() is not None]:
+            if process.returncode != 0:
+                raise SystemExit(f"bench_sweep: {' '.join(process.args)} exited with {process.returncode}")
+            running.remove(process)
     return time.perf_counter() - started
 
 
@@ -69,7 +91,8 @@ def main(argv=None) -> int:
     root.mkdir(parents=True, exist_ok=True)
     study_file.write_text(STUDY.format(end=args.end, points=args.points), encoding="utf-8")
     load_before = os.getloadavg()[0]
-    serial = one_after_another(study_file, root / "one-after-another")
+    serial = processes_at_a_time(study_file, root / "one-after-another", 1)
+    machine = processes_at_a_time(study_file, root / "at-a-time", args.jobs)
     parallel = swept(study_file, root / "sweep", args.jobs)
     load_after = os.getloadavg()[0]
     if args.out is None:
@@ -77,7 +100,9 @@ def main(argv=None) -> int:
     print(
         f"bench_sweep: {args.points} points of falling-disc (96 x 288) to t = {args.end:g} s:"
         f" one after another {serial:.1f} s,"
+        f" {args.jobs} processes at a time {machine:.1f} s (ratio {machine / serial:.3f}, the machine's),"
         f" sweep on {args.jobs} workers {parallel:.1f} s, ratio {parallel / serial:.3f}"
+        f" ({parallel / machine:.3f} of {args.jobs} processes at a time)"
         f" (load average {load_before:.1f} before, {load_after:.1f} after, {os.cpu_count()} cores)"
     )
     return 0

@@ -3,6 +3,7 @@
 import pytest
 
 from blockwave import cli
+from blockwave.study import engine
 from study_texts import write_study
 
 
@@ -29,9 +30,9 @@ def test_jobs_and_scheduler_exclude_each_other(capsys):
     assert "not allowed with argument" in capsys.readouterr().err
 
 
-@pytest.mark.slow
-def test_an_unreachable_scheduler_is_one_line(tmp_path, capsys):
-    """About 10 s: the client tries for its whole connect timeout."""
+def test_an_unreachable_scheduler_is_one_line(tmp_path, capsys, monkeypatch):
+    """The client tries for its whole connect timeout, here shortened to one second."""
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", "1s")
     path = write_study(tmp_path, 'base = "tiny.toml"\n[[vary]]\nkey = "body.0.density"\nvalues = [900.0]\n')
     # nothing listens on port 1
     assert cli.main(["sweep", str(path), "--out", str(tmp_path / "out"), "--scheduler", "tcp://127.0.0.1:1"]) == 2
