@@ -68,18 +68,21 @@ def test_still_water_stays_still(scheme):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scheme", SCHEMES)
-def test_dam_break_front_follows_martin_moyce(tmp_path, scheme):
-    """Front position Z/a against τ = t √(2g/a), 32 cells across the column.
+@pytest.mark.parametrize(("scheme", "cells_across"), [("projection", 32), ("augmented-lagrangian", 16)])
+def test_dam_break_front_follows_martin_moyce(tmp_path, scheme, cells_across):
+    """Front position Z/a against τ = t √(2g/a), 32 cells across the column with the
+    projection, 16 with the augmented Lagrangian (about a fifth of its 32-cell run time).
 
     Martin & Moyce's column was released by pulling a membrane away, so their τ
     origin lags a numerical (instantaneous) release: computed fronts lead the
     measured ones by a near-constant Δτ. We take the one offset that minimises the
     largest relative misfit over τ ∈ [1, 3], require it to be small (|Δτ| ≤ 0.3,
-    i.e. ≤ 16 ms of release time at a = 5.7 cm; measured −0.16, 8.6 ms), and then
-    require front_x/a within the issue's 10 % of the experiment (measured 5.9 %).
+    i.e. ≤ 16 ms of release time at a = 5.7 cm; measured −0.263 with the projection,
+    −0.244 with the augmented Lagrangian), and then require front_x/a within the issue's
+    10 % of the experiment (measured 2.6 % and 2.0 %).
     """
     a = 0.05715
+    nx, ny = 4 * cells_across, int(2.5 * cells_across)
     out = tmp_path / "dam"
     case = Case.load(
         "dam-break",
@@ -87,7 +90,7 @@ def test_dam_break_front_follows_martin_moyce(tmp_path, scheme):
             "time.end=0.17",
             "output.fields=false",
             "domain.size=[0.2286,0.142875]",
-            "domain.cells=[128,80]",
+            f"domain.cells=[{nx},{ny}]",
             f"solver.scheme={scheme}",
         ],
     )
