@@ -4,12 +4,23 @@ Hypothesis draws its examples from a seed fixed per test (``derandomize``): the 
 tests run the same examples here and on CI's fresh machine, so CI cannot turn red on an
 example nobody has seen. ``HYPOTHESIS_PROFILE=explore`` draws new random examples (and
 more of them) to look for failures.
+
+Test files run in order of how many slow tests they hold, most first (ties in name order):
+``make test`` hands whole files to its workers (pytest-xdist ``--dist loadfile``) in that
+order, so the long files start first and the short ones fill the gaps at the end, instead of
+the workers waiting on the one long file that happens to come last by name.
 """
 
 import os
+from collections import Counter
 
 from hypothesis import settings
 
 settings.register_profile("fixed", derandomize=True, database=None)
 settings.register_profile("explore", max_examples=1000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
+
+
+def pytest_collection_modifyitems(items):
+    slow_tests = Counter(item.path for item in items if item.get_closest_marker("slow"))
+    items.sort(key=lambda item: (-slow_tests[item.path], str(item.path)))

@@ -104,6 +104,7 @@ def test_stokes_speed_scales_with_buoyancy_over_viscosity(heavy):
     assert terminal(times3, speeds3) == pytest.approx(-reference, rel=0.03)
 
 
+@pytest.mark.slow
 def test_dense_disc_keeps_sinking_after_water_entry():
     """disc-water-entry at half its resolution (40 x 40): a disc 1.5 times denser than water, once in the
     water, sinks until it nears the floor: its velocity stays downward while its lowest point is more than
@@ -122,6 +123,7 @@ def test_dense_disc_keeps_sinking_after_water_entry():
             )
 
 
+@pytest.mark.slow
 def test_floating_box_settles_at_half_immersion():
     """floating-box at 40 x 40 (the box 12 x 6 cells): a 0.3 m x 0.15 m box of density 500 released with
     its base 5 cm under the surface heaves about half immersion, upright (it is stable: wider than 1.22

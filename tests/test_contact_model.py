@@ -251,6 +251,7 @@ def test_log_rows_follow_the_collisions_csv_contract():
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("zone, margin", [(2, 0.0), (12, 0.12)])
 def test_both_detection_modes_give_the_same_contacts(zone, margin):
     # The scans reach at least what the acting gap needs (the case defaults, 2 cells, are
@@ -375,6 +376,7 @@ vertices = [[0.05, 0.2], [0.15, 0.2], [0.15, 0.4], [0.05, 0.4]]
     np.testing.assert_allclose(rows[1].va_plus, [1.0, 0.0], atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("response", [1.0, 0.5])
 def test_a_disc_resting_on_the_floor_neither_jitters_nor_sinks(response):
     # Dropped from 5 cm with e = 0.5 under gravity: it bounces, then rests; the resting
@@ -464,6 +466,7 @@ def floor_impacts(tmp_path, width=0.5, nx=32, x=0.25, u=0.0):
     return floor
 
 
+@pytest.mark.slow
 def test_disc_bounces_on_the_floor_with_the_restitution_ratio(tmp_path):
     """A dense disc (2500 kg/m³) dropped in air through the full solver: the second
     impact speed over the first equals e within the issue's 5 %. Between the impacts
@@ -474,6 +477,7 @@ def test_disc_bounces_on_the_floor_with_the_restitution_ratio(tmp_path):
     assert abs(ratio / 0.8 - 1.0) <= 0.05, ratio
 
 
+@pytest.mark.slow
 def test_oblique_bounce_keeps_the_restitution_ratio_and_the_horizontal_speed(tmp_path):
     """The same disc thrown at 0.9 m/s across a 1 m box: frictionless impacts leave the
     horizontal speed alone and the vertical ratio is e. Air changes either by O(rho_a/rho_s)

@@ -18,6 +18,7 @@ TANK = Path(__file__).parent / "data" / "landslide-discs-tank.toml"
 FLUMES = ["landslide-discs", "landslide-wedge"]
 
 
+@pytest.mark.slow
 def test_landslide_discs_short_run_conserves_water_and_keeps_bodies_apart(tmp_path):
     """The 12-disc pile in its short tank (120 × 60 cells) to t = 0.32 s: the pile slides from
     resting contact and its front disc enters the water (a frictionless slide brings its lowest
