@@ -73,7 +73,7 @@ def periodic_coefficients(t: np.ndarray, cd: np.ndarray, cl: np.ndarray, settle:
     sampled = t[window]
     return {
         "periods": len(crossings) - 1,
-        "St": DIAMETER / (period * U_MEAN),
+        "St": float(DIAMETER / (period * U_MEAN)),
         "cD_max": float(cd[window].max()),
         "cD_mean": float(np.trapezoid(cd[window], sampled) / (sampled[-1] - sampled[0])),
         "cL_max": float(cl[window].max()),
