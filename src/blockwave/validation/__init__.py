@@ -22,6 +22,7 @@ VALIDATIONS = {
     "heller-hager": "heller_hager",  # landslide waves' largest crest against the impulse product (a study)
     "piles": "piles",  # resting piles of discs: the full solver against the rigid path
     "incline": "incline",  # a box and a disc on an incline with friction: rigid Coulomb theory
+    "impacts": "impacts",  # oblique disc and box-on-box impacts with friction against the rigid path
 }
 
 

@@ -1,8 +1,11 @@
 """A box and a disc on an incline through the full solver in air, against rigid Coulomb theory.
 
 The incline is the floor with gravity tilted by θ, ``g = 9.81 (sin θ, -cos θ)``: the same
-mechanics as a slope, with the body's cells aligned with the grid. In air (its drag and
-buoyancy are O(ρ_a/ρ_s) = 5e-4 of the weight):
+mechanics as a slope, with the body's cells aligned with the grid. Every side is a wall: in a
+closed box the air's hydrostatic state ``p = ρ_a g · x`` balances the tilted gravity and the air
+stays still, while an open top (``p = 0`` along it) cannot hold the pressure rising along the
+incline, and the air falls down it, a wind of several m/s past the body by 0.4 s. In still air
+(its drag and buoyancy are O(ρ_a/ρ_s) = 5e-4 of the weight):
 
 * a box (0.1 m x 0.05 m, 2500 kg/m³) with Coulomb coefficients μ_s = μ_k = μ rests when
   tan θ <= μ (the issue: drift at most 1e-3 of its size over 1 s) and otherwise slides at
@@ -36,7 +39,7 @@ CASE = """name = "incline"
 size = [1.0, 0.3]
 cells = [{nx}, {ny}]
 [boundary]
-top = "open"
+top = "no-slip"
 [physics]
 gravity = [{gx:.12f}, {gy:.12f}]
 [time]
@@ -72,15 +75,17 @@ def expected(kind: str, theta: float, mu: float) -> tuple[float, float]:
     return G * (math.sin(theta) - mu * math.cos(theta)), -2 * mu * G * math.cos(theta) / 0.05
 
 
-def run_one(kind: str, degrees: float, mu: float, end: float) -> dict:
+def run_one(kind: str, degrees: float, mu: float, end: float, cells_per_metre: int = CELLS_PER_METRE) -> dict:
+    """One body on one incline over ``end`` s at ``cells_per_metre``: the fitted accelerations, theory,
+    and the error (sliding, rolling) or the drift over the body's size (at rest)."""
     from blockwave.case import Case
     from blockwave.simulation import Simulation
 
     theta = math.radians(degrees)
-    cell = 1.0 / CELLS_PER_METRE
+    cell = 1.0 / cells_per_metre
     body, size = body_text(kind, cell)
     text = CASE.format(
-        nx=CELLS_PER_METRE, ny=int(0.3 * CELLS_PER_METRE), gx=G * math.sin(theta), gy=-G * math.cos(theta),
+        nx=cells_per_metre, ny=int(0.3 * cells_per_metre), gx=G * math.sin(theta), gy=-G * math.cos(theta),
         end=end, mu=mu, body=body,
     )  # fmt: skip
     simulation = Simulation(Case.from_text(text), quiet=True)
@@ -111,8 +116,9 @@ def pair(text: str) -> tuple[float, float]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="blockwave validate incline", description=__doc__.splitlines()[0])
-    parser.add_argument("--box", type=pair, nargs="*", default=[(20.0, 0.5), (35.0, 0.5), (45.0, 0.5)])
-    parser.add_argument("--disc", type=pair, nargs="*", default=[(20.0, 0.5)])
+    boxes = [(15.0, 0.3), (25.0, 0.3), (40.0, 0.3), (20.0, 0.5), (35.0, 0.5), (45.0, 0.5)]
+    parser.add_argument("--box", type=pair, nargs="*", default=boxes)
+    parser.add_argument("--disc", type=pair, nargs="*", default=[(20.0, 0.5), (60.0, 0.3)])
     parser.add_argument("--end", type=float, default=0.6, help="simulated time in s")
     args = parser.parse_args(argv)
     started = time.perf_counter()

@@ -18,7 +18,8 @@ same start. Measured at the end, on the final poses:
   rests on (gap below 1.5 cells); each must be at most one cell in the full solver;
 * none locked: the largest speed of a disc at the end (all at rest).
 
-``blockwave validate piles [--cells-per-radius N] [--scene floor slope]``.
+``blockwave validate piles [--cells-per-radius N] [--scene floor slope] [--friction μ] [--settle T]``
+(``friction`` the discs' Coulomb coefficient, 0 by default; ``settle`` the settling time, 0.8 s).
 """
 
 from __future__ import annotations
@@ -53,8 +54,11 @@ def pile_centres(width: float, cell: float, x_right: float, floor) -> np.ndarray
     return np.array(centres)
 
 
-def case_text(scene: str, cells_per_radius: int) -> tuple[str, float]:
-    """The scene's case file and its cell size."""
+def case_text(
+    scene: str, cells_per_radius: int, friction: float = 0.0, settle: float = SETTLE_TIME
+) -> tuple[str, float]:
+    """The scene's case file (Coulomb coefficient ``friction`` of every disc, settled ``settle`` s)
+    and its cell size."""
     cell = RADIUS / cells_per_radius
     width = 8 * RADIUS + cell
     obstacle = ""
@@ -82,12 +86,13 @@ cells = [{nx}, {ny}]
 [boundary]
 top = "open"
 [time]
-end = {SETTLE_TIME}
+end = {settle}
 dt_max = 0.002
 [solver]
 augmentation = 1e6
 [collision]
 restitution = {RESTITUTION}
+friction = {friction}
 [output]
 fields = false
 {obstacle}"""
@@ -115,26 +120,29 @@ def resting_gaps(model, bodies) -> np.ndarray:
     return gaps[gaps < 1.5 * max(model.grid.dx, model.grid.dy)]
 
 
-def run_scene(scene: str, cells_per_radius: int) -> dict:
+def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: float = SETTLE_TIME) -> dict:
     from blockwave.bodies.collision.partners import obstacles_of_case
     from blockwave.bodies.rigidsim import simulate
     from blockwave.case import Case
     from blockwave.simulation import Simulation
 
-    text, cell = case_text(scene, cells_per_radius)
+    text, cell = case_text(scene, cells_per_radius, friction, settle)
     case = Case.from_text(text)
     simulation = Simulation(case, quiet=True)
     start = simulation.ensemble.state.copy()
-    while simulation.state.t < SETTLE_TIME - 1e-12:
+    while simulation.state.t < settle - 1e-12:
         simulation.advance(simulation.next_dt())
     full, model = simulation.ensemble.state, simulation.contacts
-    trajectory, _ = simulate(start, model.box, obstacles_of_case(case), case.physics.gravity, SETTLE_TIME, 1e-3)
+    trajectory, _ = simulate(
+        start, model.box, obstacles_of_case(case), case.physics.gravity, settle, 1e-3, friction=friction
+    )
     rigid = start.copy()
     rigid.X, rigid.V = trajectory.X[-1], trajectory.V[-1]
     gaps = resting_gaps(model, full)
     result = {
         "scene": scene,
         "cells_per_radius": cells_per_radius,
+        "friction": friction,
         "fraction_full": solid_fraction(full.X),
         "fraction_rigid": solid_fraction(rigid.X),
         "largest_gap_cells": float(gaps.max(initial=0.0) / cell),
@@ -152,9 +160,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="blockwave validate piles", description=__doc__.splitlines()[0])
     parser.add_argument("--cells-per-radius", type=int, default=5)
     parser.add_argument("--scene", nargs="+", choices=("floor", "slope"), default=["floor", "slope"])
+    parser.add_argument("--friction", type=float, default=0.0, help="Coulomb coefficient of the discs")
+    parser.add_argument("--settle", type=float, default=SETTLE_TIME, help="settling time in s")
     args = parser.parse_args(argv)
     started = time.perf_counter()
-    results = [run_scene(scene, args.cells_per_radius) for scene in args.scene]
+    results = [run_scene(scene, args.cells_per_radius, args.friction, args.settle) for scene in args.scene]
     print(
         "| scene | cells/R | fraction full | rigid | ratio | largest gap (cells) | contacts full/rigid | speed | pass |"
     )
