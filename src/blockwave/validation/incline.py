@@ -15,7 +15,8 @@ incline, and the air falls down it, a wind of several m/s past the body by 0.4 s
   acceleration ``2 μ g cos θ / R``.
 
 The acceleration is the second coefficient of a parabola fitted to the centre's x(t) after
-0.1 s, the angular one a line fitted to ω(t); at 100 cells per metre (5 cells per radius).
+0.1 s (until the end, or until a fast body's front is within 0.1 m of the lower wall), the
+angular one a line fitted to ω(t); at 100 cells per metre (5 cells per radius).
 
 ``blockwave validate incline [--box θ,μ ...] [--disc θ,μ ...] [--end T]``.
 """
@@ -33,10 +34,12 @@ G = 9.81
 CELLS_PER_METRE = 100
 TOLERANCE = 0.02  # the issue's 2 % on the acceleration
 DRIFT = 1e-3  # of the body's size, over the run, at rest
+LENGTH = 1.0  # m: the floor, along the incline
+STOP_SHORT = 0.1  # m: a fast body is followed until its front is this far from the lower wall
 
 CASE = """name = "incline"
 [domain]
-size = [1.0, 0.3]
+size = [{length}, 0.3]
 cells = [{nx}, {ny}]
 [boundary]
 top = "no-slip"
@@ -85,13 +88,13 @@ def run_one(kind: str, degrees: float, mu: float, end: float, cells_per_metre: i
     cell = 1.0 / cells_per_metre
     body, size = body_text(kind, cell)
     text = CASE.format(
-        nx=cells_per_metre, ny=int(0.3 * cells_per_metre), gx=G * math.sin(theta), gy=-G * math.cos(theta),
-        end=end, mu=mu, body=body,
+        length=LENGTH, nx=int(LENGTH * cells_per_metre), ny=int(0.3 * cells_per_metre),
+        gx=G * math.sin(theta), gy=-G * math.cos(theta), end=end, mu=mu, body=body,
     )  # fmt: skip
     simulation = Simulation(Case.from_text(text), quiet=True)
     state = simulation.ensemble.state
     t, x, spin = [], [], []
-    while simulation.state.t < end - 1e-12:
+    while simulation.state.t < end - 1e-12 and state.X[0, 0] + 0.5 * size < LENGTH - STOP_SHORT:
         simulation.advance(simulation.next_dt())
         t.append(simulation.state.t), x.append(state.X[0, 0]), spin.append(state.omega[0])
     t, x, spin = np.array(t), np.array(x), np.array(spin)
