@@ -14,12 +14,16 @@ cells per metre (a disc of radius 0.05 m, boxes of 0.1 m: 5 and 10 cells):
   (:func:`blockwave.bodies.rigidsim.simulate`, exact contacts) from the same start; the issue's
   bound: 5 % (of the striker's speed, and of its speed over its size for the spins).
 
+And a check of how a penalised disc's spin is carried by the flow (``spin``): a disc spinning
+in still air, away from walls, keeps its spin but for the air's viscous torque
+``4 π μ_a R² ω`` (a decay rate of 2e-5 /s); the scheme's rate is printed per spin.
+
 Each scene is read as soon as the drives of its impact have ended (within ten steps of it), the
 rigid path once it has struck too (the contact model acts early, at its acting gap): after that
 the free motion is the flow's, and a penalised spinning body in air loses spin to the
 convection of momentum through its cells (``docs/measurements.md``).
 
-``blockwave validate impacts [--incidence DEG ...] [--mu μ ...]``.
+``blockwave validate impacts [--incidence DEG ...] [--mu μ ...] [--turn DEG ...] [--spin RAD/S ...]``.
 """
 
 from __future__ import annotations
@@ -161,11 +165,28 @@ def run_box(turn_degrees: float) -> dict:
     }
 
 
+def spin_decay(spin: float, duration: float = 0.2) -> float:
+    """The decay rate (1/s) of a disc's spin ``spin`` (rad/s) in still air without gravity: the
+    slope of ``log |ω|`` over ``duration``."""
+    from blockwave.case import Case
+    from blockwave.simulation import Simulation
+
+    text = CASE.format(lx=1.0, ly=0.3, nx=CELLS_PER_METRE, ny=30, end=duration, e=0.0, mu=0.0)
+    text += f'[[body]]\nshape = "disc"\nradius = {RADIUS}\ncenter = [0.5, 0.15]\ndensity = 2500.0\nspin = {spin}\n'
+    simulation = Simulation(Case.from_text(text), quiet=True)
+    t, omega = [], []
+    while simulation.state.t < duration - 1e-12:
+        simulation.advance(simulation.next_dt())
+        t.append(simulation.state.t), omega.append(abs(simulation.ensemble.state.omega[0]))
+    return float(-np.polyfit(t, np.log(omega), 1)[0])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="blockwave validate impacts", description=__doc__.splitlines()[0])
     parser.add_argument("--incidence", type=float, nargs="*", default=[10.0, 30.0, 50.0, 80.0])
     parser.add_argument("--mu", type=float, nargs="*", default=[0.1, 0.5])
     parser.add_argument("--turn", type=float, nargs="*", default=[0.0, 30.0], help="striker's turn, degrees")
+    parser.add_argument("--spin", type=float, nargs="*", default=[1.5, 15.0], help="free spins to follow, rad/s")
     args = parser.parse_args(argv)
     started = time.perf_counter()
     results = [run_oblique(incidence, mu) for mu in args.mu for incidence in args.incidence]
@@ -178,6 +199,8 @@ def main(argv=None) -> int:
         print(
             f"| {r['scene']} | {show[0]} | {show[1]} | {theory} | {r['error']:.4f} | {'yes' if r['pass'] else 'NO'} |"
         )
+    for spin in args.spin:
+        print(f"free spin {spin:g} rad/s in still air: decays at {spin_decay(spin):.4g} /s (air's torque: 2e-5 /s)")
     passed = sum(r["pass"] for r in results)
     print(f"impacts: {passed}/{len(results)} pass; {time.perf_counter() - started:.0f} s", file=sys.stderr)
     return 0 if passed == len(results) else 1
