@@ -135,6 +135,7 @@ def both_paths(text: str, closing_speed: float):
 
 
 def run_oblique(incidence: float, mu: float) -> dict:
+    """The disc's ``(v_t', ω' R)`` through both paths against theory; errors per unit speed."""
     closing = SPEED * math.cos(math.radians(incidence))
     (V, omega), (V_rigid, omega_rigid) = both_paths(oblique_case(incidence, mu), closing)
     vt, spin = oblique_theory(incidence, mu)
@@ -153,6 +154,8 @@ def run_oblique(incidence: float, mu: float) -> dict:
 
 
 def run_box(turn_degrees: float) -> dict:
+    """Both boxes' velocities and spins through both paths; the error per unit speed (spins per
+    unit speed over size)."""
     (V, omega), (V_rigid, omega_rigid) = both_paths(box_case(turn_degrees), SPEED)
     spin_scale = SPEED / BOX
     error = max(float(np.abs(V - V_rigid).max()) / SPEED, float(np.abs(omega - omega_rigid).max()) / spin_scale)
