@@ -38,6 +38,7 @@ import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..constants import (
+    ANDERSON_DEPTH,
     AUGMENTATION,
     DIVERGENCE_TOLERANCE,
     LIMITER,
@@ -197,8 +198,15 @@ class Solver(Section):
         gt=0,
         description="K in the per-cell augmentation r = K (ρ dx dy / dt + μ), also the pressure step r_p = r",
     )
+    acceleration: int = Field(
+        default=ANDERSON_DEPTH,
+        ge=0,
+        le=20,
+        description="augmented Lagrangian: iterates kept by the Anderson mixing of the Uzawa iteration"
+        " (blockwave.flow.anderson); 0: plain Uzawa",
+    )
     limiter: Literal["van-leer", "upwind"] = Field(default=LIMITER, description="convection limiter")
-    linear: Literal["pardiso", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
+    linear: Literal["pardiso", "pardiso-refined", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
         default=LINEAR_BACKEND, description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
     )
 

@@ -53,9 +53,17 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from ..constants import AUGMENTATION, DIVERGENCE_TOLERANCE, LIMITER, LINEAR_BACKEND, UZAWA_ITERATIONS
+from ..constants import (
+    ANDERSON_DEPTH,
+    AUGMENTATION,
+    DIVERGENCE_TOLERANCE,
+    LIMITER,
+    LINEAR_BACKEND,
+    UZAWA_ITERATIONS,
+)
 from ..grid import Boundary, Grid
 from ..materials import Materials
+from .anderson import AndersonMixing
 from .boundary import boundary_arrays
 from .convection import LIMITERS, ConvectionCorrection
 from .differential import divergence, packed_gradient
@@ -71,6 +79,7 @@ class ALSettings:
     tolerance: float = DIVERGENCE_TOLERANCE  # on max|div u| * dt
     max_iterations: int = UZAWA_ITERATIONS
     augmentation: float = AUGMENTATION  # K in r = K (rho dx dy / dt + mu)
+    acceleration: int = ANDERSON_DEPTH  # iterates kept by the Anderson mixing (flow/anderson.py); 0: plain Uzawa
     backend: str = LINEAR_BACKEND  # see flow/linsolve.py
     limiter: str = LIMITER  # or "mc", "upwind" (no deferred correction)
     solver: LinearSolver = field(init=False, repr=False, compare=False)  # kept across the steps of a run
@@ -79,8 +88,8 @@ class ALSettings:
         self.solver = linear_solver(self.backend)
         if self.limiter not in LIMITERS:
             raise ValueError(f"unknown limiter {self.limiter!r}; available: {sorted(LIMITERS)}")
-        if not (self.tolerance > 0 and self.max_iterations >= 1 and self.augmentation > 0):
-            raise ValueError("tolerance and augmentation must be > 0, max_iterations >= 1")
+        if not (self.tolerance > 0 and self.max_iterations >= 1 and self.augmentation > 0 and self.acceleration >= 0):
+            raise ValueError("tolerance and augmentation must be > 0, max_iterations >= 1, acceleration >= 0")
 
 
 @lru_cache(maxsize=1)
@@ -160,6 +169,7 @@ def al_step(
     p = np.array(p_n, dtype=np.float64)
     x = x_n
     rhs, forcing, div = np.empty(x_n.size), np.empty(x_n.size), np.empty(p.shape)  # reused by every iteration
+    mixing = AndersonMixing(settings.acceleration, x.size + p.size, x.size) if settings.acceleration else None
     converged, iterations = False, 0
     while not converged and iterations < settings.max_iterations:
         iterations += 1
@@ -167,13 +177,21 @@ def al_step(
         rhs = correction(x, rhs)
         rhs += forcing
         require_finite(rhs, "momentum right-hand side")
-        x = lu.solve(rhs, x)
-        max_div = _uzawa_update(divergence(grid, *grid.unpack(x), div), r, p)
+        x_next = lu.solve(rhs, x)
+        p_next = p.copy() if mixing else p
+        max_div = _uzawa_update(divergence(grid, *grid.unpack(x_next), div), r, p_next)
         converged = max_div * dt <= settings.tolerance
-    u, v = grid.unpack(x)
+        x, p = (x_next, p_next) if mixing is None or converged else _mixed(mixing, x, p, x_next, p_next)
+    u, v = grid.unpack(x_next)
     return StepResult(
-        u.copy(), v.copy(), p, iterations, max_div, converged, t_assembly, t_factor, time.perf_counter() - start
+        u.copy(), v.copy(), p_next, iterations, max_div, converged, t_assembly, t_factor, time.perf_counter() - start
     )
+
+
+def _mixed(mixing: AndersonMixing, x, p, x_next, p_next) -> tuple[np.ndarray, np.ndarray]:
+    """The next (velocity, pressure) iterate of the Anderson mixing of (x, p) and its image (x_next, p_next)."""
+    mixed = mixing.next(np.concatenate((x, p.ravel())), np.concatenate((x_next, p_next.ravel())))
+    return mixed[: x.size], mixed[x.size :].reshape(p.shape)
 
 
 class AugmentedLagrangianScheme:
@@ -200,6 +218,7 @@ class AugmentedLagrangianScheme:
                 tolerance=solver.tolerance,
                 max_iterations=solver.max_iterations,
                 augmentation=solver.augmentation,
+                acceleration=solver.acceleration,
                 limiter=solver.limiter,
                 backend=solver.linear,
             ),

@@ -65,12 +65,14 @@ REUSE_KRYLOV_MAX = 10  # GMRES iterations with old factors before "superlu-reuse
 ILU_KRYLOV_MAX = 200
 ILU_DROP_TOLERANCE = 1e-5
 ILU_FILL_FACTOR = 20
-# iparm[0] = 1: own settings; [1] = 2: METIS; [7] = 1: one refinement step (docs/measurements.md);
-# [9] = 13: pivot perturbation 1e-13 (MKL's default for mtype 11); [10] = 0, [12] = 0: no scaling, no weighted
-# matching. MKL computes those two from the matrix values in the analysis (phase 11), which runs once per pattern,
-# so the factors would depend on the first step's values and a restarted run would leave the uninterrupted one in
-# the last bits. Without them the analysis depends on the pattern alone; the matrix is diagonally heavy.
-PARDISO_IPARM = (1, 2, 1, 13, 0, 0)
+# iparm[0] = 1: own settings; [1] = 2: METIS; [9] = 13: pivot perturbation 1e-13 (MKL's default for mtype 11);
+# [10] = 0, [12] = 0: no scaling, no weighted matching. MKL computes those two from the matrix values in the
+# analysis (phase 11), which runs once per pattern, so the factors would depend on the first step's values and a
+# restarted run would leave the uninterrupted one in the last bits. Without them the analysis depends on the
+# pattern alone; the matrix is diagonally heavy. iparm[7], the steps of iterative refinement, is the backend's:
+# none for "pardiso", one for "pardiso-refined" (docs/measurements.md).
+PARDISO_IPARM_SLOTS = (0, 1, 9, 10, 12)
+PARDISO_IPARM = (1, 2, 13, 0, 0)
 SUPERLU_OPTIONS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.01, "options": {"SymmetricMode": True}}
 
 
@@ -156,13 +158,14 @@ class Pardiso:
     not converted again on every call as ``_call_pardiso`` does.
     """
 
-    def __init__(self):
+    def __init__(self, refinement_steps: int = 0):
         from pypardiso import PyPardisoSolver  # optional dependency (x86-64 only)
         from pypardiso.pardiso_wrapper import PyPardisoError
 
         self._mkl = PyPardisoSolver(mtype=11)
         self._error = PyPardisoError
-        self._mkl.iparm[[0, 1, 7, 9, 10, 12]] = PARDISO_IPARM
+        self._mkl.iparm[list(PARDISO_IPARM_SLOTS)] = PARDISO_IPARM
+        self._mkl.iparm[7] = refinement_steps
         if "MKL_NUM_THREADS" not in os.environ:
             self._mkl.libmkl.MKL_Set_Num_Threads(1)
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
@@ -305,6 +308,7 @@ class ILUGMRES:
 
 BACKENDS: dict[str, Callable[[], LinearSolver]] = {
     "pardiso": Pardiso,
+    "pardiso-refined": lambda: Pardiso(refinement_steps=1),
     "superlu": SuperLU,
     "superlu-reuse": SuperLUReuse,
     "ilu-gmres": ILUGMRES,

@@ -1,0 +1,94 @@
+"""Anderson acceleration of the augmented-Lagrangian step's fixed-point iteration.
+
+The Uzawa iteration of :mod:`blockwave.flow.lagrangian` with the deferred correction of the
+convection evaluated at the latest iterate is a fixed-point iteration ``z_{k+1} = g(z_k)`` on
+``z = (u, p)``. Alone, the Uzawa part contracts a divergence mode by ``1/(1 + K (h k)^2)``
+per iteration; the deferred correction contracts only by about the ratio of its limited flux
+to the implicit terms (0.3-0.65 a step on the dam break at Courant number 0.9), and that sets
+the count. Anderson's mixing (Anderson 1965, J. ACM 12, 547; in the form of Walker & Ni 2011,
+SIAM J. Numer. Anal. 49, 1715, their "Anderson(m)") keeps the last ``m`` differences of the
+iterates and of their residuals ``f = g(z) - z`` and takes as the next iterate::
+
+    z_{k+1} = g(z_k) - sum_i gamma_i (g(z_{k-i+1}) - g(z_{k-i})),
+    gamma = argmin | f_k - sum_i gamma_i (f_{k-i+1} - f_{k-i}) |
+
+a GMRES-like extrapolation for the linear part of g (Walker & Ni, Sect. 4). The residual
+measured is the velocity part alone: the pressure follows the velocity through the Uzawa
+update, and weighting its residual in as well took more iterations on the dam break
+(docs/measurements.md). The least-squares problem has ``m`` columns; it is solved through
+its normal equations with the columns scaled to unit length (their Gram matrix then holds
+the cosines between them; pseudo-inverse below 1e-12 of its largest singular value), in one
+compiled kernel: the differences shrink with the iteration by orders of magnitude, and a
+solve of LAPACK's on the tall matrix costs more than a substitution of the factors. The iteration stops where the plain one does (``max|div u| dt``
+of the latest solve); the fixed point is the same, so the answers differ at the level of that
+tolerance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+GRAM_RCOND = 1e-12  # singular values of the scaled Gram matrix below this fraction of the largest are dropped
+
+
+class AndersonMixing:
+    """Anderson(m) on iterates of ``size`` values whose first ``measured`` values form the residual."""
+
+    def __init__(self, depth: int, size: int, measured: int):
+        self.depth, self.measured = depth, measured
+        self._residual_steps = np.empty((depth, measured))  # rows f_{j+1} - f_j, oldest overwritten first
+        self._image_steps = np.empty((depth, size))  # rows g(z_{j+1}) - g(z_j)
+        self._residual = np.empty(measured)
+        self._image = np.empty(size)
+        self._count = 0  # mixing calls so far
+
+    def next(self, iterate: np.ndarray, image: np.ndarray) -> np.ndarray:
+        """The next iterate from the current one and its image ``g(iterate)``; ``image`` is not kept."""
+        residual = image[: self.measured] - iterate[: self.measured]
+        if self._count:
+            row = (self._count - 1) % self.depth
+            np.subtract(residual, self._residual, out=self._residual_steps[row])
+            np.subtract(image, self._image, out=self._image_steps[row])
+        self._residual[:] = residual
+        self._image[:] = image
+        self._count += 1
+        kept = min(self._count - 1, self.depth)
+        if not kept:
+            return image.copy()
+        return _extrapolated(image, residual, self._residual_steps[:kept], self._image_steps[:kept])
+
+
+@njit(cache=True)
+def _dot(a, b):
+    """``sum a b`` in four interleaved partial sums, a fixed order that the compiler can pipeline
+    (BLAS's ddot would bring its threads, which stall on a loaded machine)."""
+    partial = np.zeros(4)
+    whole = a.size - a.size % 4
+    for n in range(0, whole, 4):
+        for k in range(4):
+            partial[k] += a[n + k] * b[n + k]
+    total = (partial[0] + partial[1]) + (partial[2] + partial[3])
+    for n in range(whole, a.size):
+        total += a[n] * b[n]
+    return total
+
+
+@njit(cache=True)
+def _extrapolated(image, residual, residual_steps, image_steps):
+    """``image - gamma @ image_steps`` with ``gamma = argmin |residual - gamma @ residual_steps|``."""
+    kept = residual_steps.shape[0]
+    scale = np.empty(kept)
+    for i in range(kept):
+        scale[i] = np.sqrt(_dot(residual_steps[i], residual_steps[i]))
+        scale[i] = scale[i] if scale[i] > 0.0 else 1.0
+    gram, projection = np.empty((kept, kept)), np.empty(kept)
+    for i in range(kept):
+        projection[i] = _dot(residual_steps[i], residual) / scale[i]
+        for j in range(i + 1):
+            gram[i, j] = gram[j, i] = _dot(residual_steps[i], residual_steps[j]) / (scale[i] * scale[j])
+    gamma = np.linalg.lstsq(gram, projection, rcond=GRAM_RCOND)[0] / scale
+    out = image.copy()
+    for i in range(kept):
+        out -= gamma[i] * image_steps[i]
+    return out
