@@ -211,3 +211,38 @@ def test_brinkman_penalty_holds_a_fixed_solid_at_rest():
     scale = np.abs(free.u).max()
     assert scale > 1e-3
     assert np.abs(held.u[block_u]).max() <= 1e-6 * scale
+
+
+def _dam_break_after(steps: int, *overrides: str):
+    """(u, v) of a 16² dam break with obstacle at CFL 0.9 after ``steps`` steps, and its Uzawa iterations."""
+    from blockwave.case import Case
+    from blockwave.simulation import Simulation
+
+    case = Case.load(
+        "dam-break-obstacle",
+        ["domain.cells=[16,16]", "time.cfl=0.9", "time.dt_max=0.01", "output.fields=false", *overrides],
+    )
+    simulation = Simulation(case, out_dir=None, quiet=True)
+    iterations = 0
+    for _ in range(steps):
+        iterations += simulation.advance(simulation.next_dt()).iterations
+    return simulation.state.u.copy(), simulation.state.v.copy(), iterations
+
+
+def test_anderson_mixing_reaches_the_plain_uzawa_answer_in_fewer_iterations():
+    """15 steps of a collapsing water column, the limited convection iterated with Uzawa: the
+    mixing (depth 3) against the plain iteration (depth 0), both to the default stop, each
+    measured from a run stopped at 1e-14 (the fixed point). The mixed run is to be as close
+    to it as the plain one (a factor 2 for where the stop falls within an iteration) and to
+    take at most 80 % of the iterations (127 against 236 measured: 54 %)."""
+    fixed_u, fixed_v, _ = _dam_break_after(
+        15, "solver.acceleration=0", "solver.tolerance=1e-14", "solver.max_iterations=400"
+    )
+    scale = max(np.abs(fixed_u).max(), np.abs(fixed_v).max())
+    errors, counts = [], []
+    for depth in (0, 3):
+        u, v, count = _dam_break_after(15, f"solver.acceleration={depth}")
+        errors.append(max(np.abs(u - fixed_u).max(), np.abs(v - fixed_v).max()) / scale)
+        counts.append(count)
+    assert errors[1] <= 2.0 * errors[0]
+    assert counts[1] <= 0.8 * counts[0]

@@ -18,7 +18,7 @@ from blockwave.simulation import Simulation
 
 STEPS = 4
 MINIMAL = 'name = "x"\n[domain]\nsize = [1.0, 0.5]\ncells = [20, 10]\n[time]\nend = 0.1\n'
-NEEDS = {"pardiso": "pypardiso"}
+NEEDS = {"pardiso": "pypardiso", "pardiso-refined": "pypardiso"}
 
 
 def _available(backend: str) -> bool:

@@ -16,6 +16,9 @@ The defaults of the ``[solver]`` section, which the flow schemes' settings share
 * ``AUGMENTATION``: K of the per-cell augmentation ``r = K (ρ dx dy/Δt + μ)``; 1e4 takes 3-5
   Uzawa iterations a step on the dam break, and larger K costs round-off
   (:mod:`blockwave.flow.lagrangian`, measured in docs/measurements.md);
+* ``ANDERSON_DEPTH``: the iterates the augmented Lagrangian's Anderson mixing keeps; 3 takes
+  about a third fewer Uzawa iterations than none on the dam break, and 5 no fewer
+  (:mod:`blockwave.flow.anderson`, docs/measurements.md);
 * ``UZAWA_ITERATIONS``, ``MULTIGRID_ITERATIONS``: the caps of the two schemes' pressure
   iterations per step, far above the counts they need (3-20 and 6-17);
 * ``LIMITER``: van Leer's, TVD and second order in smooth flow;

@@ -17,11 +17,11 @@ measured is the velocity part alone: the pressure follows the velocity through t
 update, and weighting its residual in as well took more iterations on the dam break
 (docs/measurements.md). The least-squares problem has ``m`` columns; it is solved through
 its normal equations with the columns scaled to unit length (their Gram matrix then holds
-the cosines between them; pseudo-inverse below 1e-12 of its largest singular value), in one
-compiled kernel: the differences shrink with the iteration by orders of magnitude, and a
-solve of LAPACK's on the tall matrix costs more than a substitution of the factors. The iteration stops where the plain one does (``max|div u| dt``
-of the latest solve); the fixed point is the same, so the answers differ at the level of that
-tolerance.
+the cosines between them; singular values below ``GRAM_RCOND`` of the largest are dropped),
+in one compiled kernel, with dot products of its own: LAPACK's solve on the tall matrix and
+BLAS's threaded dot products cost more than a substitution of the factors on a shared machine.
+The iteration stops where the plain one does (``max|div u| dt`` of the latest solve); the
+fixed point is the same, so the answers differ at the level of that tolerance.
 """
 
 from __future__ import annotations

@@ -15,7 +15,11 @@ built and factorised once per step (:mod:`blockwave.flow.linsolve`); each iterat
 solve. The iteration is the Uzawa algorithm for the saddle point of the augmented Lagrangian
 (Fortin & Glowinski 1983, *Augmented Lagrangian Methods*, North-Holland); it stops when
 ``max|div u| dt <= tolerance`` (the volume change of a cell per step, relative to the cell)
-or after ``max_iterations``.
+or after ``max_iterations``. The deferred correction makes the iteration a fixed point in
+(u, p) that contracts by only 0.3-0.65 per iteration at Courant number 0.9 (Uzawa alone:
+1/(1 + K (h k)^2)); Anderson mixing of the iterates (:mod:`blockwave.flow.anderson`,
+``acceleration`` iterates kept, 0: none) takes about a third fewer iterations to the same
+stop (docs/measurements.md).
 
 Adaptive augmentation (Vincent, Caltagirone, Lubin & Randrianarivelo 2004, Comput.
 Fluids 33, 1273): one Uzawa iteration divides a divergence mode by ``1 + r s``,
@@ -40,7 +44,7 @@ Glowinski).
 Per step: the matrix (:class:`~blockwave.flow.momentum_matrix.MomentumOperator`), the face
 fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`)
 and the factorisation; per iteration: one solve, the correction of the iterate, ``G p``,
-``D u`` and the pressure update, written into buffers kept for the step.
+``D u``, the pressure update, written into buffers kept for the step, and the mixing.
 """
 
 from __future__ import annotations

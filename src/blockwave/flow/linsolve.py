@@ -12,8 +12,11 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
 
 * ``"pardiso"`` (default): Intel MKL PARDISO (Schenk & Gärtner 2004, Future Gener.
   Comput. Syst. 20, 475) through pypardiso, real non-symmetric (mtype 11), METIS
-  ordering, pivot perturbation 1e-13, one step of iterative refinement, no scaling or
-  matching (they would tie the factors to the first step's values, see PARDISO_IPARM). A
+  ordering, pivot perturbation 1e-13, no iterative refinement, no scaling or matching
+  (they would tie the factors to the first step's values, see PARDISO_IPARM): a
+  substitution leaves a relative residual of 2e-16 on the 48² and 88² dam-break matrices,
+  the Uzawa counts and velocities are those with one refinement step (docs/measurements.md),
+  and it costs 70 % of a refined solve. ``"pardiso-refined"``: the same with one refinement step. A
   run is then bit-reproducible from process to process, restarts included; but in a
   process that has used SuperLU before, later PARDISO runs differ in the last bits (6e-8
   m/s after 30 steps of two-disc-collision: state the two libraries' threading runtimes
