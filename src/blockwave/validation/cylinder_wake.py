@@ -134,7 +134,7 @@ def plot(rows: list[dict], out_dir: Path, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
+    fig, axes = plt.subplots(1, 5, figsize=(19, 3.8))
     for r in rows:
         series = np.load(out_dir / "runs" / f"{r['scheme']}-{r['D/dx']}" / "coefficients.npz")
         axes[0].plot(series["t"], series["cD"], lw=0.8, label=f"D/dx = {r['D/dx']}")
@@ -145,15 +145,11 @@ def plot(rows: list[dict], out_dir: Path, path: Path) -> None:
         axis.set_ylabel(name)
         axis.legend(fontsize=8)
     n = [r["D/dx"] for r in rows]
-    axes[2].plot(n, [r["St"] for r in rows], "o-")
-    axes[2].axhspan(*BANDS["St"], color="0.85", label="benchmark band")
-    axes[2].set_ylabel("St")
-    for key, marker in (("cD_max", "o-"), ("cL_max", "s-")):
-        axes[3].plot(n, [r[key] for r in rows], marker, label=key)
-        axes[3].axhspan(*BANDS[key], color="0.85")
-    axes[3].set_ylabel("cD max, cL max (bands shaded)")
-    for axis in axes[2:]:
+    for axis, key in zip(axes[2:], ("St", "cD_max", "cL_max"), strict=True):
+        axis.plot(n, [r[key] for r in rows], "o-", label="blockwave")
+        axis.axhspan(*BANDS[key], color="0.85", label="benchmark band")
         axis.set_xlabel("D/dx")
+        axis.set_ylabel(key)
         axis.legend(fontsize=8)
     fig.suptitle("DFG 2D-2, Re = 100: the periodic wake")
     fig.tight_layout()
