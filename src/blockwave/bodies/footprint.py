@@ -57,6 +57,7 @@ __all__ = [
     "face_fractions",
     "held_faces",
     "face_lever",
+    "rigid_fit_system",
     "rigid_face_fit",
     "rigid_cell_moments",
     "set_rigid_motion",
@@ -198,16 +199,24 @@ def _add_faces(matrix, rhs, velocity, weight, marked, i0, j0, axis, h, centre):
 
 
 @njit(cache=True)
-def rigid_face_fit(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
-    """(U_x, U_y, ω) of the weighted least-squares rigid fit of the MAC velocity (u, v) over
-    the marked faces of the window at (i0, j0) (module docstring), about (cx, cy): x faces
-    ``on_u`` (ni + 1, nj) and y faces ``on_v`` (ni, nj + 1), weighted by ``weight_u``
-    (nx + 1, ny) and ``weight_v`` (nx, ny + 1) of the full grid."""
+def rigid_fit_system(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
+    """The 3 x 3 normal equations (matrix, right-hand side) of the weighted least-squares rigid
+    fit of the MAC velocity (u, v) over the marked faces of the window at (i0, j0) (module
+    docstring), about (cx, cy): x faces ``on_u`` (ni + 1, nj) and y faces ``on_v`` (ni, nj + 1),
+    weighted by ``weight_u`` (nx + 1, ny) and ``weight_v`` (nx, ny + 1) of the full grid. With
+    mass weights the matrix is the faces' mass matrix of the rigid modes (U_x, U_y, ω)."""
     matrix = np.zeros((3, 3))
     rhs = np.zeros(3)
     _add_faces(matrix, rhs, u, weight_u, on_u, i0, j0, 0, dy, cy)
     _add_faces(matrix, rhs, v, weight_v, on_v, i0, j0, 1, dx, cx)
     matrix[2, 0], matrix[2, 1] = matrix[0, 2], matrix[1, 2]
+    return matrix, rhs
+
+
+@njit(cache=True)
+def rigid_face_fit(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
+    """(U_x, U_y, ω) of the fit of :func:`rigid_fit_system`."""
+    matrix, rhs = rigid_fit_system(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy)
     return np.linalg.solve(matrix, rhs)
 
 

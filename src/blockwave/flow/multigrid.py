@@ -50,7 +50,9 @@ call. The cycle is symmetric, as CG needs:
   coarse operators measured against these: docs/measurements.md);
 * coarsest level: the direct solve of :mod:`blockwave.flow.band_cholesky`.
 
-Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``.
+Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``. With a low-rank term
+(:mod:`blockwave.flow.low_rank`, the rigid bodies' coupling) CG solves ``(A + B C B^T) phi = b``,
+the term added in its matvec and residual, preconditioned by the V-cycle of ``A``.
 
 Layout: every level's arrays are allocated once per grid; a solve refills only the
 couplings and runs CG and its V-cycles in one compiled call (``_pcg``). The CG residual is
@@ -72,6 +74,7 @@ from numba.typed import List
 
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Grid
 from .band_cholesky import band_factor, band_solve
+from .low_rank import NO_LOW_RANK, LowRankTerm, add_low_rank
 
 SMOOTHING_SWEEPS = 2  # red-black sweeps before and after the coarse correction
 COARSEST_SIDE = 2  # coarsening stops when a side has this many cells or fewer
@@ -272,13 +275,18 @@ def _apply_dot(direction, gx, gy, q):
 
 
 @njit(cache=True)
-def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_iterations):
-    """Preconditioned CG on ``A phi = b`` from the padded guess ``phi`` (updated in place)
-    until ``max|r| <= limit``: returns (iterations, max|r|). The residual r lives in the
-    finest level's right-hand side and the preconditioned z in its correction, so the
-    V-cycle needs no copies."""
+def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_iterations, low_rank):
+    """Preconditioned CG on ``(A + B C B^T) phi = b`` (``low_rank``: the arrays of a
+    :class:`~blockwave.flow.low_rank.LowRankTerm`, none without columns) from the padded guess
+    ``phi`` (updated in place) until ``max|r| <= limit``: returns (iterations, max|r|). The
+    residual r lives in the finest level's right-hand side and the preconditioned z in its
+    correction, so the V-cycle needs no copies; the V-cycle is that of A alone."""
     gx, gy, r, z = gxs[0], gys[0], rhss[0], phis[0]
+    starts, cells, values, blocks = low_rank
+    coupled = len(starts) > 1
     _residual(phi, b, gx, gy, r)
+    if coupled:
+        add_low_rank(starts, cells, values, blocks, phi, r, -1.0)
     residual = _max_abs(r)
     if residual <= limit:
         return 0, residual
@@ -288,6 +296,8 @@ def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_it
     rz = _dot(z, r, 1)
     for iteration in range(1, max_iterations + 1):
         curvature = _apply_dot(direction, gx, gy, q)
+        if coupled:
+            curvature += add_low_rank(starts, cells, values, blocks, direction, q, 1.0)
         residual = _cg_update(phi, r, direction, q, rz / curvature)
         if residual <= limit:
             return iteration, residual
@@ -380,9 +390,18 @@ class PoissonMultigrid:
         return out
 
     def solve(
-        self, beta_u, beta_v, b, phi0=None, rtol: float = 1e-10, atol: float = 0.0, max_iterations: int = 100
+        self,
+        beta_u,
+        beta_v,
+        b,
+        phi0=None,
+        rtol: float = 1e-10,
+        atol: float = 0.0,
+        max_iterations: int = 100,
+        low_rank: LowRankTerm = NO_LOW_RANK,
     ) -> SolveResult:
-        """Solve ``A phi = b`` (b: (nx, ny)); beta_u (nx+1, ny), beta_v (nx, ny+1) > 0."""
+        """Solve ``(A + B C B^T) phi = b`` (b: (nx, ny)); beta_u (nx+1, ny), beta_v (nx, ny+1) > 0;
+        ``low_rank`` the term ``B C B^T`` (:mod:`blockwave.flow.low_rank`), none by default."""
         started = time.perf_counter()
         factor = self._set_up(beta_u, beta_v)
         t_setup = time.perf_counter() - started
@@ -404,6 +423,7 @@ class PoissonMultigrid:
             phi,
             limit,
             max_iterations,
+            tuple(low_rank),
         )
         return SolveResult(phi[1:-1, 1:-1].copy(), iterations, residual, residual <= limit, t_setup)
 

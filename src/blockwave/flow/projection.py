@@ -26,8 +26,11 @@ Phys. 205, 439): after the projection, the faces a body holds at least half of
 (the mean of the two cells' fractions, as the face density) take the rigid motion
 ``U + omega e_z x r`` that conserves the linear and angular momentum of those faces,
 the least-squares fit weighted by the face densities. This leaves a divergence in the
-cells along each body's edge, which a second projection with the bodies' faces nearly
-frozen removes: the VOF needs a solenoidal velocity to conserve the water volume.
+cells along each body's edge, which a second projection removes with the bodies' rigid
+motions among its unknowns (:mod:`blockwave.flow.rigid_projection`): its pressure turns
+the water round the bodies and pushes them back, so that they feel the water's added
+mass and the buoyancy of their held faces, and the VOF gets the solenoidal velocity it
+needs to conserve the water volume.
 
 Time split of the returned :class:`~blockwave.flow.state.StepResult`:
 ``t_assembly`` the predictor (explicit terms) and the Poisson right-hand side,
@@ -43,18 +46,16 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..bodies.footprint import held_faces, rigid_face_fit, set_rigid_motion
 from ..constants import DIVERGENCE_TOLERANCE, LIMITER, MULTIGRID_ITERATIONS
-from ..grid import OPEN, Boundary, Grid
+from ..grid import Boundary, Grid
 from ..materials import Materials
 from .convection import LIMITERS
 from .differential import divergence, pressure_gradient
 from .explicit_limit import explicit_time_step
 from .multigrid import PoissonMultigrid
 from .predictor import predictor
+from .rigid_projection import RIGID_CONDUCTANCE, coupled_correction, rigid_coupling
 from .state import FaceForcing, FlowState, StepResult
-
-RIGID_CONDUCTANCE = 1e-6  # of 1/rho on the bodies' rigid faces in the second projection
 
 
 @dataclass
@@ -189,29 +190,17 @@ def impose_rigid_motion(
     dt: float,
     settings: ProjectionSettings,
 ) -> StepResult:
-    """The step's velocity with the bodies made rigid (module docstring): the faces each
-    body holds at least half of take the rigid motion conserving their momentum, then a
-    second projection, with the bodies' faces :data:`RIGID_CONDUCTANCE` times harder to
-    move, removes the divergence this leaves in the cells around each body (so the VOF
-    keeps the water volume) while the bodies stay rigid to that factor. Its pressure is
-    a constraint's, large inside the bodies, and is not added to p."""
+    """The step's velocity with the bodies made rigid and projected with the fluid
+    (:mod:`blockwave.flow.rigid_projection`): the faces each body holds take the rigid motion
+    conserving their momentum, then the coupled projection removes the divergence this leaves
+    round the bodies, pushing fluid and bodies alike. Its pressure is that of the bodies'
+    constraint (arbitrary inside them) and is not added to p."""
     started = time.perf_counter()
     u, v = step.u.copy(), step.v.copy()
-    rigid_u, rigid_v = np.zeros(u.shape, dtype=bool), np.zeros(v.shape, dtype=bool)
-    free_ends = np.asarray(boundary.kinds) == OPEN
-    for k, footprint in enumerate(footprints):
-        values = np.ascontiguousarray(footprint.values, dtype=np.float64)
-        i0, j0 = footprint.i0, footprint.j0
-        on_u, on_v = held_faces(values, i0, j0, grid.nx, grid.ny, free_ends)
-        if not (on_u.any() and on_v.any()):
-            continue  # a body thinner than a cell
-        cx, cy = centres[k]
-        motion = rigid_face_fit(u, v, _f64(rho_u), _f64(rho_v), on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy)
-        set_rigid_motion(u, v, on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy, motion)
-        rigid_u[footprint.u_faces] |= on_u
-        rigid_v[footprint.v_faces] |= on_v
-    beta_u = np.where(rigid_u, RIGID_CONDUCTANCE, 1.0) / _f64(rho_u)
-    beta_v = np.where(rigid_v, RIGID_CONDUCTANCE, 1.0) / _f64(rho_v)
+    rho_u, rho_v = _f64(rho_u), _f64(rho_v)
+    coupling = rigid_coupling(grid, boundary, u, v, rho_u, rho_v, footprints, centres)
+    beta_u = np.where(coupling.rigid_u, RIGID_CONDUCTANCE, 1.0) / rho_u
+    beta_v = np.where(coupling.rigid_v, RIGID_CONDUCTANCE, 1.0) / rho_v
     solution = _multigrid(grid, tuple(int(k) for k in boundary.kinds)).solve(
         beta_u,
         beta_v,
@@ -219,10 +208,12 @@ def impose_rigid_motion(
         rtol=0.0,
         atol=settings.tolerance / dt**2,
         max_iterations=settings.max_iterations,
+        low_rank=coupling.term,
     )
     gp_u, gp_v = pressure_gradient(grid, boundary, solution.phi)
     u -= dt * beta_u * gp_u
     v -= dt * beta_v * gp_v
+    coupled_correction(grid, coupling, u, v, solution.phi, dt)
     max_div = float(np.max(np.abs(divergence(grid, u, v))))
     return StepResult(
         u,

@@ -1,0 +1,135 @@
+"""The fluid–rigid-body projection against exact results: the divergence and rigidity it
+leaves, the momentum it conserves, rest, and the potential-flow added mass of a disc."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from blockwave.bodies.footprint import face_fractions, held_faces
+from blockwave.bodies.rasterise import solid_fraction
+from blockwave.bodies.shapes import Disc
+from blockwave.case import Case
+from blockwave.flow.projection import ProjectionSettings, impose_rigid_motion
+from blockwave.flow.state import StepResult
+from blockwave.grid import NO_SLIP, Boundary, Grid
+from blockwave.simulation import Simulation
+
+RADIUS, WATER = 0.05, 1000.0
+CLOSED = (NO_SLIP, NO_SLIP, NO_SLIP, NO_SLIP)
+
+
+def disc_in_water(cells_per_diameter: int, ratio: float, width: float = 1.0):
+    """A closed square tank of water, side ``width``, a disc of density ``ratio`` ρ_w at its
+    centre: the grid, boundary, footprint, held-face masks and the mixed face densities."""
+    n = round(width * cells_per_diameter / (2 * RADIUS))
+    grid = Grid(n, n, width, width)
+    footprint = solid_fraction(Disc(RADIUS), (width / 2, width / 2), 0.0, grid)
+    cells = np.zeros((n, n))
+    cells[footprint.window] = footprint.values
+    chi_u, chi_v = face_fractions(cells)
+    rho_u, rho_v = (WATER * (1 - chi + ratio * chi) for chi in (chi_u, chi_v))
+    on_u, on_v = held_faces(footprint.values, footprint.i0, footprint.j0, n, n, np.zeros(4, dtype=bool))
+    return grid, Boundary.walls(grid, CLOSED), footprint, (on_u, on_v), (rho_u, rho_v)
+
+
+def project(grid, boundary, footprint, rho, u, v, dt=1e-3):
+    step = StepResult(u, v, np.zeros((grid.nx, grid.ny)), 0, 0.0, True, 0.0, 0.0, 0.0)
+    centre = np.array([[grid.lx / 2, grid.ly / 2]])
+    return impose_rigid_motion(grid, boundary, step, [footprint], centre, *rho, dt, ProjectionSettings(tolerance=1e-12))
+
+
+def held_velocity(result, footprint, held) -> np.ndarray:
+    return result.v[footprint.v_faces][held[1]]
+
+
+def kinetic_energy(rho, u, v) -> float:
+    return 0.5 * float(np.sum(rho[0] * u**2) + np.sum(rho[1] * v**2))
+
+
+def kicked(cells_per_diameter: int, ratio: float, width: float = 1.0):
+    """The disc given V⁰ = 1 m/s upwards on its held faces in still water, and projected."""
+    grid, boundary, footprint, held, rho = disc_in_water(cells_per_diameter, ratio, width)
+    u, v = np.zeros((grid.nx + 1, grid.ny)), np.zeros((grid.nx, grid.ny + 1))
+    v[footprint.v_faces] = np.where(held[1], 1.0, 0.0)
+    return grid, boundary, footprint, held, rho, (u, v), project(grid, boundary, footprint, rho, u, v)
+
+
+def test_kicked_disc_moves_rigidly_in_a_solenoidal_flow():
+    """The result is solenoidal to the stop (max|div u| dt ≤ 1e-12), the body's held faces
+    share one velocity to the RIGID_CONDUCTANCE 1e-6 of its share of the correction, a
+    centred disc kicked upwards does not turn nor drift (to the same 1e-6), and, the
+    projection being orthogonal in the kinetic energy, it loses energy (the kick's impulse
+    is shared with the water: E = ½ (M + m_a) V² < ½ M V⁰²) and a second projection of its
+    result changes it by no more than that spread, which its rigid fit removes (to 1e-5)."""
+    grid, boundary, footprint, held, rho, (u, v), result = kicked(10, 0.5, width=0.5)
+    assert result.converged and result.max_div * 1e-3 <= 1e-12
+    speeds = held_velocity(result, footprint, held)
+    assert np.ptp(speeds) <= 1e-5
+    assert np.abs(result.u[footprint.u_faces][held[0]]).max() <= 1e-5
+    assert kinetic_energy(rho, result.u, result.v) < kinetic_energy(rho, u, v)
+    again = project(grid, boundary, footprint, rho, result.u, result.v)
+    assert np.abs(again.v - result.v).max() <= 1e-5 and np.abs(again.u - result.u).max() <= 1e-5
+
+
+@pytest.mark.parametrize("ratio", [0.5, 1.0, 2.0])
+def test_kicked_disc_shares_its_momentum_with_the_added_mass(ratio):
+    """Potential flow: a disc of mass M given V⁰ in still water moves at V = M V⁰ / (M + m_a),
+    m_a = ρ_w π r² (b² + a²)/(b² − a²) in a circular tank of radius b (Lamb, *Hydrodynamics*
+    §72), 2 % above the free value for the tank's half-width b = 10 r; M the mass of the
+    held faces (the fit's, :func:`~blockwave.bodies.footprint.rigid_fit_system`). At 20 cells
+    per diameter within 5 %: the body's outline is its held faces' staircase, first order in
+    the cell (measured 3.2-3.4 % at 20 cells per D, the added mass some 7 % high)."""
+    grid, boundary, footprint, held, rho, _, result = kicked(20, ratio)
+    on_v = held[1]
+    mass = float(np.sum(rho[1][footprint.v_faces][on_v])) * grid.cell_area
+    confined = (0.5**2 + RADIUS**2) / (0.5**2 - RADIUS**2)
+    expected = mass / (mass + WATER * np.pi * RADIUS**2 * confined)
+    assert np.mean(held_velocity(result, footprint, held)) == pytest.approx(expected, rel=0.05)
+
+
+def disc_tank(ratio: float, cells_per_diameter: int, scheme: str = "projection") -> Simulation:
+    """The closed 1 m x 1 m tank full of water with the disc at its centre, at rest."""
+    n = round(cells_per_diameter / (2 * RADIUS))
+    case = Case.from_dict(
+        {
+            "name": "disc-in-a-tank",
+            "domain": {"size": [1.0, 1.0], "cells": [n, n]},
+            "boundary": {side: "no-slip" for side in ("left", "right", "bottom", "top")},
+            "water": {"region": "y < 2"},
+            "time": {"end": 1e-3, "dt_max": 1e-4},
+            "solver": {"scheme": scheme},
+            "body": [{"shape": "disc", "radius": RADIUS, "center": [0.5, 0.5], "density": ratio * WATER}],
+            "output": {"fields": False},
+        }
+    )
+    return Simulation(case, quiet=True)
+
+
+def test_neutrally_buoyant_disc_at_rest_in_still_water_stays_exactly_at_rest():
+    """A disc of water's density in still water: hydrostatic pressure, no force, so after ten
+    steps the body and the water are at rest to the last bit."""
+    simulation = disc_tank(1.0, 6)
+    for _ in range(10):
+        simulation.advance(simulation.next_dt())
+    assert np.all(simulation.ensemble.state.V == 0.0) and np.all(simulation.ensemble.state.omega == 0.0)
+    assert np.all(simulation.state.u == 0.0) and np.all(simulation.state.v == 0.0)
+
+
+def released_acceleration(ratio: float, cells_per_diameter: int) -> float:
+    simulation = disc_tank(ratio, cells_per_diameter)
+    simulation.advance(1e-4)
+    return float(simulation.ensemble.state.V[0, 1] / 1e-4)
+
+
+@pytest.mark.parametrize("ratio", [0.5, 2.0])
+def test_released_disc_accelerates_with_its_added_mass(ratio):
+    """A disc released from rest in a closed tank of still water accelerates at
+    (1 − s)/(1 + s) g (buoyancy less weight over mass plus the added mass ρ_w π r²), 2 % less
+    in the tank of half-width 10 r (above). First order in the cell (the held faces' staircase
+    and the water share of the mixed faces' mass): within 10 % at 20 cells per diameter, the
+    error at 20 at most 0.7 of that at 10 (measured: s = 0.5 13 %, 7.2 %; s = 2 7.7 %, 4.8 %)."""
+    exact = (1 - ratio) / (1 + ratio) * 9.81
+    coarse, fine = (released_acceleration(ratio, n) / exact - 1 for n in (10, 20))
+    assert abs(fine) <= 0.10
+    assert abs(fine) <= 0.7 * abs(coarse)
