@@ -1,17 +1,22 @@
-"""Floating discs released at Archimedes' equilibrium: how deep they settle and how still.
+"""Floating discs and boxes released at Archimedes' equilibrium: how deep they settle and how still.
 
-A disc of radius r = 0.05 m and density s ρ_w is placed at rest with its bottom at the exact
-draft d (or ``--lift`` diameters above it) below the still surface of a 1 m wide tank of water
-0.3 m deep (no-slip walls, open top). Archimedes with the air's buoyancy counted gives the submerged area
+A disc of radius r = 0.05 m (or, ``--shape box``, a box D = 2r high and 2D wide, stable upright
+at every density: its metacentre is above its centre of mass) of density s ρ_w is placed at rest
+with its bottom at the exact draft d (or ``--lift`` sizes above it) below the still surface of a
+1 m wide tank of water 0.3 m deep (no-slip walls, open top). Archimedes with the air's buoyancy
+counted gives the submerged area
 
-    A(d) = (s ρ_w − ρ_a) / (ρ_w − ρ_a) · π r²,    A(d) = r² acos((r − d)/r) − (r − d) √(2rd − d²)
+    A(d) = (s ρ_w − ρ_a) / (ρ_w − ρ_a) · A_body,    disc: A(d) = r² acos((r − d)/r) − (r − d) √(2rd − d²),
+                                                    box:  A(d) = 2D d
 
 (the area of the circular segment of height d), solved for d by Brent's method. Measured on
-every step: the draft, the surface far from the disc (columns more than 4 r away, which the
-displaced water raises) minus the disc's bottom; the disc's vertical velocity; the largest fluid
-speed. Printed per run: the first step's acceleration over g (zero for a body at equilibrium),
-the mean draft over the last second against d (over the diameter and in cells), the largest
-|V| of the disc and the largest fluid speed over the last second, and the water volume error.
+every step: the draft, the surface far from the body (columns more than 4 r beyond its side,
+which the displaced water raises) minus the body's bottom; its vertical velocity; the largest
+fluid speed. Printed per run: the first step's acceleration over g (zero for a body at
+equilibrium), the mean draft over the last second against d (over the size D and in cells),
+the heave period (twice the mean time between the vertical velocity's sign changes over the
+run), the largest |V| of the body and the largest fluid speed over the last second, and the
+water volume error.
 
     python tools/floating_equilibrium.py --ratios 0.1 0.3 0.5 0.7 0.9 --cells-per-diameter 10 \
         --scheme augmented-lagrangian --end 3
@@ -33,7 +38,9 @@ from blockwave.simulation import Simulation
 
 RADIUS, DEPTH, WIDTH, HEIGHT = 0.05, 0.3, 1.0, 0.6  # m
 RHO_WATER, RHO_AIR, G = 1000.0, 1.2, 9.81
-FAR = 4.0  # radii from the disc's centre beyond which a column gives the undisturbed level
+FAR = 4.0  # radii beyond the body's side from which a column gives the undisturbed level
+SHAPES = ("disc", "box")
+BOX_ASPECT = 2.0  # the box's width over its height D
 LAST = 1.0  # s at the end over which the draft is averaged and the motion measured
 
 
@@ -44,47 +51,68 @@ def segment_area(draft: float, radius: float = RADIUS) -> float:
     )
 
 
-def archimedes_draft(ratio: float) -> float:
-    """The draft at which the displaced water and air carry a disc of density ``ratio`` ρ_w."""
-    submerged = (ratio * RHO_WATER - RHO_AIR) / (RHO_WATER - RHO_AIR) * math.pi * RADIUS**2
-    return brentq(lambda d: segment_area(d) - submerged, 0.0, 2.0 * RADIUS, xtol=1e-14)
+def archimedes_draft(ratio: float, shape: str = "disc") -> float:
+    """The draft at which the displaced water and air carry a body of density ``ratio`` ρ_w."""
+    buoyant = (ratio * RHO_WATER - RHO_AIR) / (RHO_WATER - RHO_AIR)
+    if shape == "box":
+        return buoyant * 2.0 * RADIUS
+    return brentq(lambda d: segment_area(d) - buoyant * math.pi * RADIUS**2, 0.0, 2.0 * RADIUS, xtol=1e-14)
+
+
+def half_width(shape: str) -> float:
+    return BOX_ASPECT * RADIUS if shape == "box" else RADIUS
+
+
+def body_table(shape: str, ratio: float, centre: tuple[float, float]) -> dict:
+    """The case's ``[[body]]`` of the shape at ``centre``."""
+    if shape == "disc":
+        return {"shape": "disc", "radius": RADIUS, "center": list(centre), "density": ratio * RHO_WATER}
+    (x, y), a = centre, half_width(shape)
+    vertices = [[x - a, y - RADIUS], [x + a, y - RADIUS], [x + a, y + RADIUS], [x - a, y + RADIUS]]
+    return {"shape": "polygon", "vertices": vertices, "density": ratio * RHO_WATER}
+
+
+def heave_period(t: np.ndarray, v: np.ndarray) -> float:
+    """Twice the mean time between the sign changes of v (nan with fewer than three)."""
+    crossings = t[1:][np.signbit(v[1:]) != np.signbit(v[:-1])]
+    return 2.0 * float(np.mean(np.diff(crossings))) if len(crossings) > 2 else math.nan
 
 
 def floating_case(
-    ratio: float, cells_per_diameter: int, scheme: str, end: float, dt_max: float, lift: float = 0.0
+    ratio: float, cells_per_diameter: int, scheme: str, end: float, dt_max: float, lift: float = 0.0, shape="disc"
 ) -> Case:
-    """The tank of the module docstring, the disc ``lift`` diameters above its draft."""
+    """The tank of the module docstring, the body ``lift`` sizes above its draft."""
     dx = 2.0 * RADIUS / cells_per_diameter
-    draft = archimedes_draft(ratio)
+    draft = archimedes_draft(ratio, shape)
     return Case.from_dict(
         {
-            "name": f"floating-disc-s{ratio:g}-n{cells_per_diameter}-{scheme}-lift{lift:g}",
+            "name": f"floating-{shape}-s{ratio:g}-n{cells_per_diameter}-{scheme}-lift{lift:g}",
             "domain": {"size": [WIDTH, HEIGHT], "cells": [round(WIDTH / dx), round(HEIGHT / dx)]},
             "boundary": {"left": "no-slip", "right": "no-slip", "bottom": "no-slip", "top": "open"},
             "water": {"region": f"y < {DEPTH}"},
             "time": {"end": end, "cfl": 0.3, "dt_max": dt_max},
             "solver": {"scheme": scheme},
-            "body": [
-                {
-                    "shape": "disc",
-                    "radius": RADIUS,
-                    "center": [WIDTH / 2, DEPTH + RADIUS - draft + 2.0 * RADIUS * lift],
-                    "density": ratio * RHO_WATER,
-                }
-            ],
+            "body": [body_table(shape, ratio, (WIDTH / 2, DEPTH + RADIUS - draft + 2.0 * RADIUS * lift))],
             "output": {"every": end, "fields": False},
         }
     )
 
 
 def measure(
-    ratio: float, cells_per_diameter: int, scheme: str, end: float, dt_max: float, lift: float, out: Path
+    ratio: float,
+    cells_per_diameter: int,
+    scheme: str,
+    end: float,
+    dt_max: float,
+    lift: float,
+    out: Path,
+    shape: str = "disc",
 ) -> dict:
-    """Run one disc and return the numbers of the module docstring."""
-    case = floating_case(ratio, cells_per_diameter, scheme, end, dt_max, lift)
+    """Run one body and return the numbers of the module docstring."""
+    case = floating_case(ratio, cells_per_diameter, scheme, end, dt_max, lift, shape)
     simulation = Simulation(case, out_dir=out / case.name, quiet=True)
     grid = simulation.grid
-    far = np.abs(grid.xc - WIDTH / 2) > FAR * RADIUS
+    far = np.abs(grid.xc - WIDTH / 2) > half_width(shape) + FAR * RADIUS
     log = {"t": [], "y": [], "v": [], "level": [], "fluid": []}
 
     def watch(simulation, report) -> None:
@@ -105,10 +133,11 @@ def measure(
         header="t,y,v,level,fluid_speed",
         comments="",
     )
-    draft = archimedes_draft(ratio)
+    draft = archimedes_draft(ratio, shape)
     last = t >= t[-1] - LAST
     settled = float(np.mean(level[last] - (y[last] - RADIUS)))
     return {
+        "shape": shape,
         "ratio": ratio,
         "cells_per_diameter": cells_per_diameter,
         "scheme": scheme,
@@ -117,6 +146,7 @@ def measure(
         "error_over_diameter": (settled - draft) / (2.0 * RADIUS),
         "error_cells": (settled - draft) / grid.dx,
         "first_acceleration_over_g": v[0] / t[0] / G,
+        "heave_period": heave_period(t, v),
         "body_speed_last": float(np.max(np.abs(v[last]))),
         "fluid_speed_last": float(np.max(fluid[last])),
         "water_volume_error": summary["water_volume_error"],
@@ -127,27 +157,28 @@ def measure(
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--shape", default="disc", choices=SHAPES)
     parser.add_argument("--ratios", type=float, nargs="+", default=[0.1, 0.3, 0.5, 0.7, 0.9])
     parser.add_argument("--cells-per-diameter", type=int, nargs="+", default=[10])
     parser.add_argument("--scheme", default="augmented-lagrangian", choices=["augmented-lagrangian", "projection"])
     parser.add_argument("--end", type=float, default=3.0, help="s simulated")
     parser.add_argument("--dt-max", type=float, default=0.002, help="s")
-    parser.add_argument("--lift", type=float, default=0.0, help="release height above the draft, in diameters")
+    parser.add_argument("--lift", type=float, default=0.0, help="release height above the draft, in sizes D")
     parser.add_argument("--out", type=Path, default=Path("out/floating-equilibrium"))
     args = parser.parse_args(argv)
     print(
-        f"{'s':>4} {'n/D':>4} {'d exact':>8} {'draft':>8} {'err/D':>7} {'cells':>6} {'a0/g':>8}"
+        f"{'s':>4} {'n/D':>4} {'d exact':>8} {'draft':>8} {'err/D':>7} {'cells':>6} {'a0/g':>8} {'T (s)':>6}"
         f" {'|V| last':>9} {'fluid':>7} {'vol err':>9} {'wall s':>7}"
     )
     rows = []
     for n in args.cells_per_diameter:
         for ratio in args.ratios:
-            row = measure(ratio, n, args.scheme, args.end, args.dt_max, args.lift, args.out)
+            row = measure(ratio, n, args.scheme, args.end, args.dt_max, args.lift, args.out, args.shape)
             rows.append(row)
             print(
                 f"{ratio:>4g} {n:>4d} {row['archimedes_draft']:>8.5f} {row['draft']:>8.5f}"
                 f" {100 * row['error_over_diameter']:>+6.2f}% {row['error_cells']:>+6.2f}"
-                f" {row['first_acceleration_over_g']:>+8.4f} {row['body_speed_last']:>9.2e}"
+                f" {row['first_acceleration_over_g']:>+8.4f} {row['heave_period']:>6.3f} {row['body_speed_last']:>9.2e}"
                 f" {row['fluid_speed_last']:>7.3f} {row['water_volume_error']:>9.1e} {row['wall_seconds']:>7.1f}",
                 flush=True,
             )

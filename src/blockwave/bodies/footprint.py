@@ -56,6 +56,7 @@ __all__ = [
     "window_face_fractions",
     "face_fractions",
     "held_faces",
+    "rigid_cell_faces",
     "face_lever",
     "rigid_fit_system",
     "rigid_face_fit",
@@ -158,6 +159,29 @@ def held_faces(values, i0, j0, nx, ny, free_ends):
     (``free_ends``: the OPEN flags of the left, right, bottom and top sides)."""
     chi_u, chi_v = window_face_fractions(values, i0, j0, nx, ny)
     on_u, on_v = chi_u >= HELD_FRACTION, chi_v >= HELD_FRACTION
+    _drop_closed_domain_faces(on_u, on_v, i0, j0, nx, ny, free_ends)
+    return on_u, on_v
+
+
+@njit(cache=True)
+def rigid_cell_faces(cells, i0, j0, nx, ny, free_ends):
+    """Masks of the x (ni + 1, nj) and y (ni, nj + 1) faces of the window's marked cells
+    ``cells`` (ni, nj) (a body's rigid cells: every side of each), less the domain faces of
+    closed sides (``free_ends`` as :func:`held_faces`)."""
+    ni, nj = cells.shape
+    on_u = np.zeros((ni + 1, nj), dtype=np.bool_)
+    on_v = np.zeros((ni, nj + 1), dtype=np.bool_)
+    for a in range(ni):
+        for b in range(nj):
+            if cells[a, b]:
+                on_u[a, b] = on_u[a + 1, b] = True
+                on_v[a, b] = on_v[a, b + 1] = True
+    _drop_closed_domain_faces(on_u, on_v, i0, j0, nx, ny, free_ends)
+    return on_u, on_v
+
+
+@njit(cache=True)
+def _drop_closed_domain_faces(on_u, on_v, i0, j0, nx, ny, free_ends):
     last_u, last_v = on_u.shape[0] - 1, on_v.shape[1] - 1
     if i0 == 0 and not free_ends[0]:
         on_u[0, :] = False
@@ -167,7 +191,6 @@ def held_faces(values, i0, j0, nx, ny, free_ends):
         on_v[:, 0] = False
     if j0 + last_v == ny and not free_ends[3]:
         on_v[:, last_v] = False
-    return on_u, on_v
 
 
 # ----------------------------------------------------------------------------- rigid fit

@@ -22,15 +22,15 @@ and limiters of the augmented Lagrangian::
 
 Bodies (:func:`impose_rigid_motion`): the infinite-viscosity limit of the penalty
 (Patankar 2001, CTR Annual Research Briefs 185; Sharma & Patankar 2005, J. Comput.
-Phys. 205, 439): after the projection, the faces a body holds at least half of
-(the mean of the two cells' fractions, as the face density) take the rigid motion
-``U + omega e_z x r`` that conserves the linear and angular momentum of those faces,
-the least-squares fit weighted by the face densities. This leaves a divergence in the
-cells along each body's edge, which a second projection removes with the bodies' rigid
-motions among its unknowns (:mod:`blockwave.flow.rigid_projection`): its pressure turns
-the water round the bodies and pushes them back, so that they feel the water's added
-mass and the buoyancy of their held faces, and the VOF gets the solenoidal velocity it
-needs to conserve the water volume.
+Phys. 205, 439): after the projection, the faces of each body's rigid cells
+(:class:`~blockwave.materials.Materials`, ``rigid``: the cells it holds at least half of or
+whose mass it carries, as the penalty's) take the rigid motion ``U + omega e_z x r`` that
+conserves the linear and angular momentum of those faces, the least-squares fit weighted by
+the face densities. This leaves a divergence in the cells along each body's edge, which a
+second projection removes with the bodies' rigid motions among its unknowns
+(:mod:`blockwave.flow.rigid_projection`): its pressure turns the water round the bodies and
+pushes them back, so that they feel the water's added mass and their buoyancy, and the VOF
+gets the solenoidal velocity it needs to conserve the water volume.
 
 Time split of the returned :class:`~blockwave.flow.state.StepResult`:
 ``t_assembly`` the predictor (explicit terms) and the Poisson right-hand side,
@@ -172,7 +172,16 @@ class ProjectionScheme:
     def hold_bodies_rigid(self, result: StepResult, footprints, centres, materials: Materials, dt: float) -> StepResult:
         """``result`` with the bodies of ``footprints`` (centres ``centres``, (n, 2)) made rigid."""
         return impose_rigid_motion(
-            self.grid, self.boundary, result, footprints, centres, materials.rho_u, materials.rho_v, dt, self.settings
+            self.grid,
+            self.boundary,
+            result,
+            footprints,
+            centres,
+            materials.rho_u,
+            materials.rho_v,
+            materials.rigid,
+            dt,
+            self.settings,
         )
 
 
@@ -187,18 +196,19 @@ def impose_rigid_motion(
     centres,
     rho_u,
     rho_v,
+    rigid,
     dt: float,
     settings: ProjectionSettings,
 ) -> StepResult:
     """The step's velocity with the bodies made rigid and projected with the fluid
-    (:mod:`blockwave.flow.rigid_projection`): the faces each body holds take the rigid motion
-    conserving their momentum, then the coupled projection removes the divergence this leaves
+    (:mod:`blockwave.flow.rigid_projection`): the faces of each body's cells marked in
+    ``rigid`` (nx, ny) take the rigid motion conserving their momentum, then the coupled projection removes the divergence this leaves
     round the bodies, pushing fluid and bodies alike. Its pressure is that of the bodies'
     constraint (arbitrary inside them) and is not added to p."""
     started = time.perf_counter()
     u, v = step.u.copy(), step.v.copy()
     rho_u, rho_v = _f64(rho_u), _f64(rho_v)
-    coupling = rigid_coupling(grid, boundary, u, v, rho_u, rho_v, footprints, centres)
+    coupling = rigid_coupling(grid, boundary, u, v, rho_u, rho_v, footprints, centres, rigid)
     beta_u = np.where(coupling.rigid_u, RIGID_CONDUCTANCE, 1.0) / rho_u
     beta_v = np.where(coupling.rigid_v, RIGID_CONDUCTANCE, 1.0) / rho_v
     solution = _multigrid(grid, tuple(int(k) for k in boundary.kinds)).solve(

@@ -2,8 +2,10 @@
 solved with the pressure.
 
 After the fluid projection of :mod:`blockwave.flow.projection`, in which the bodies are fluid
-of their density, each body ``k`` takes on the faces it holds (``H_k``,
-:func:`~blockwave.bodies.footprint.held_faces`) the rigid motion ``q_k = (U_x, U_y, ω)`` that
+of their density, each body ``k`` takes on the faces it holds (``H_k``, every side of its rigid
+cells, :func:`~blockwave.bodies.footprint.rigid_cell_faces`; the cells of
+:class:`~blockwave.materials.Materials` ``rigid``, which the penalty of the augmented
+Lagrangian holds rigid too) the rigid motion ``q_k = (U_x, U_y, ω)`` that
 conserves their momentum (:func:`~blockwave.bodies.footprint.rigid_face_fit`), the velocity
 ``u⁰ = J_k q_k⁰`` there, ``(J_k q)_f = U_a + ω l_f`` (``l_f`` the lever of ω in face f).
 This leaves a divergence along the bodies' edges. The fluid–rigid-body projection removes it
@@ -49,7 +51,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..bodies.footprint import face_lever, held_faces, rigid_fit_system, set_rigid_motion
+from ..bodies.footprint import face_lever, rigid_cell_faces, rigid_fit_system, set_rigid_motion
 from ..grid import OPEN, Boundary, Grid
 from .low_rank import LowRankTerm, transpose_product
 
@@ -78,16 +80,18 @@ class RigidCoupling(NamedTuple):
     term: LowRankTerm
 
 
-def rigid_coupling(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, footprints, centres) -> RigidCoupling:
+def rigid_coupling(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, footprints, centres, rigid) -> RigidCoupling:
     """Give the bodies' held faces of (u, v) (modified in place) their momentum-conserving
-    rigid motion and return the coupling of the module docstring."""
+    rigid motion and return the coupling of the module docstring; ``rigid`` (nx, ny) marks the
+    rigid cells, each body's those its footprint covers."""
     free_ends = np.asarray(boundary.kinds) == OPEN
     rigid_u, rigid_v = np.zeros(u.shape, dtype=bool), np.zeros(v.shape, dtype=bool)
     bodies, index, columns, inverses = [], [], [], []
     for k, footprint in enumerate(footprints):
         values = np.ascontiguousarray(footprint.values, dtype=np.float64)
         i0, j0 = footprint.i0, footprint.j0
-        on_u, on_v = held_faces(values, i0, j0, grid.nx, grid.ny, free_ends)
+        cells = np.ascontiguousarray(rigid[footprint.window] & (values > 0.0))
+        on_u, on_v = rigid_cell_faces(cells, i0, j0, grid.nx, grid.ny, free_ends)
         if not (on_u.any() and on_v.any()):
             continue  # a body thinner than a cell stays fluid
         cx, cy = (float(c) for c in centres[k])
@@ -174,3 +178,4 @@ def _add_rigid_motion(u, v, on_u, on_v, i0, j0, dx, dy, cx, cy, motion):
         for b in range(on_v.shape[1]):
             if on_v[a, b]:
                 v[i0 + a, j0 + b] += motion[1] + motion[2] * face_lever(i0 + a, j0 + b, 1, dx, cx)
+
