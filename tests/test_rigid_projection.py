@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 
 from blockwave.bodies.footprint import face_fractions, rigid_cell_faces
 from blockwave.bodies.rasterise import solid_fraction
@@ -13,9 +14,10 @@ from blockwave.case import Case
 from blockwave.flow.projection import ProjectionSettings, impose_rigid_motion
 from blockwave.flow.state import StepResult
 from blockwave.grid import NO_SLIP, Boundary, Grid
+from blockwave.output.gauges import column_heights
 from blockwave.simulation import Simulation
 
-RADIUS, WATER = 0.05, 1000.0
+RADIUS, WATER, AIR = 0.05, 1000.0, 1.2
 CLOSED = (NO_SLIP, NO_SLIP, NO_SLIP, NO_SLIP)
 
 
@@ -141,3 +143,75 @@ def test_released_disc_accelerates_with_its_added_mass(ratio):
     coarse, fine = (released_acceleration(ratio, n) / exact - 1 for n in (10, 20))
     assert abs(fine) <= 0.10
     assert abs(fine) < abs(coarse)
+
+
+TANK_WIDTH, TANK_DEPTH = 1.0, 0.3  # m: the floating bodies' tank (tools/floating_equilibrium.py)
+
+
+def floating(body: dict, bottom: float, cells_per_diameter: int, end: float, half_width: float, dt_max: float):
+    """A floating body released at rest in a 1 m wide tank of water 0.3 m deep, open top:
+    the mean draft (level beyond 4 r from its sides less its bottom) over the second half
+    of the run, the largest |V| over it, and the water volume error."""
+    n = round(TANK_WIDTH * cells_per_diameter / (2 * RADIUS))
+    case = Case.from_dict(
+        {
+            "name": "floating",
+            "domain": {"size": [TANK_WIDTH, 0.6], "cells": [n, round(0.6 * n)]},
+            "boundary": {"left": "no-slip", "right": "no-slip", "bottom": "no-slip", "top": "open"},
+            "water": {"region": f"y < {TANK_DEPTH}"},
+            "time": {"end": end, "cfl": 0.3, "dt_max": dt_max},
+            "solver": {"scheme": "projection"},
+            "body": [body],
+            "output": {"fields": False},
+        }
+    )
+    simulation = Simulation(case, quiet=True)
+    initial_volume = float(np.sum(simulation.state.water))
+    far = np.abs(simulation.grid.xc - TANK_WIDTH / 2) > half_width + 4 * RADIUS
+    drafts, speeds = [], []
+    while simulation.state.t < end * (1 - 1e-12):
+        simulation.advance(simulation.next_dt())
+        if simulation.state.t >= end / 2:
+            level = column_heights(simulation.grid, simulation.state.water)[far].mean()
+            drafts.append(level - (simulation.ensemble.state.X[0, 1] - bottom))
+            speeds.append(abs(simulation.ensemble.state.V[0, 1]))
+    volume_error = float(np.sum(simulation.state.water)) / initial_volume - 1.0
+    return float(np.mean(drafts)), max(speeds), volume_error
+
+
+def disc_draft(ratio: float) -> float:
+    """Archimedes' draft of the floating disc, the air's buoyancy counted (the segment's area)."""
+    buoyant = (ratio * WATER - AIR) / (WATER - AIR) * np.pi * RADIUS**2
+    segment = lambda d: RADIUS**2 * np.arccos((RADIUS - d) / RADIUS) - (RADIUS - d) * np.sqrt(2 * RADIUS * d - d * d)  # noqa: E731
+    return brentq(lambda d: segment(d) - buoyant, 0.0, 2 * RADIUS, xtol=1e-14)
+
+
+def floating_disc(ratio: float, cells_per_diameter: int, end: float, dt_max: float = 0.002):
+    draft = disc_draft(ratio)
+    body = {"shape": "disc", "radius": RADIUS, "center": [0.5, TANK_DEPTH + RADIUS - draft], "density": ratio * WATER}
+    return draft, floating(body, RADIUS, cells_per_diameter, end, RADIUS, dt_max)
+
+
+def test_light_floating_disc_stays_at_archimedes_draft():
+    """A disc of 0.3 ρ_w released at Archimedes' draft at 6 cells per diameter, 0.3 s (dt
+    4 ms, half its heave period over 30): its mean draft over 0.15-0.3 s within 2 % of D of
+    Archimedes' (the issue's bound at 10 cells; with the bodies held against the second
+    projection's push the disc started at -0.23 g and sank by 11 % of D), the water volume to
+    1e-10."""
+    exact, (draft, _, volume_error) = floating_disc(0.3, 6, 0.3, dt_max=0.004)
+    assert abs(draft - exact) <= 0.02 * 2 * RADIUS, f"draft {draft:.5f} m, Archimedes {exact:.5f} m"
+    assert abs(volume_error) <= 1e-10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ratio", [0.1, 0.9])
+def test_floating_discs_settle_at_archimedes_draft(ratio):
+    """Discs of 0.1 and 0.9 ρ_w at 10 cells per diameter, 1.5 s: mean draft over 0.75-1.5 s
+    within 2 % of D of Archimedes' (measured 0.2 % and 0.05 %), the disc's heave below
+    3 mm/s (measured 1.1 and 0.3 mm/s: the currents that the water and air keep up at the
+    body's rim, as in the augmented Lagrangian; docs/measurements.md), the water volume to
+    1e-10. About 30 s each."""
+    exact, (draft, speed, volume_error) = floating_disc(ratio, 10, 1.5)
+    assert abs(draft - exact) <= 0.02 * 2 * RADIUS, f"draft {draft:.5f} m, Archimedes {exact:.5f} m"
+    assert speed < 3e-3
+    assert abs(volume_error) <= 1e-10
