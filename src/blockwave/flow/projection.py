@@ -202,8 +202,9 @@ def impose_rigid_motion(
 ) -> StepResult:
     """The step's velocity with the bodies made rigid and projected with the fluid
     (:mod:`blockwave.flow.rigid_projection`): the faces of each body's cells marked in
-    ``rigid`` (nx, ny) take the rigid motion conserving their momentum, then the coupled projection removes the divergence this leaves
-    round the bodies, pushing fluid and bodies alike. Its pressure is that of the bodies'
+    ``rigid`` (nx, ny) take the rigid motion conserving their momentum, then the coupled
+    projection removes the divergence this leaves round the bodies, pushing fluid and
+    bodies alike. Its pressure is that of the bodies'
     constraint (arbitrary inside them) and is not added to p."""
     started = time.perf_counter()
     u, v = step.u.copy(), step.v.copy()

@@ -36,7 +36,7 @@ Then
 
     u_f = u⁰_f − dt β_f (Gφ)_f,        q_k = q_k⁰ + dt M_k⁻¹ B_kᵀ φ   (added as J_k on H_k),
 
-solenoidal to the solver's tolerance. The body is no longer held against the water's push:
+solenoidal to the solver's tolerance. The body is not held against the water's push:
 the reaction of the pressure that turns the fluid round it acts on it, with the water's added
 mass (a disc given a speed V⁰ in still water keeps ``s/(1 + s) V⁰``, ``s = ρ_b/ρ_w``,
 the potential-flow added mass ``ρ_w π r²``). The fluid projection before it changes the result
@@ -60,21 +60,19 @@ MODES = 3  # (U_x, U_y, ω)
 
 
 class HeldBody(NamedTuple):
-    """One body's held faces and rigid motion in the coupled projection."""
+    """One body's held faces in the coupled projection."""
 
     on_u: np.ndarray  # (ni + 1, nj) held x faces of its window
     on_v: np.ndarray  # (ni, nj + 1) held y faces
     i0: int
     j0: int
     centre: tuple[float, float]
-    motion: np.ndarray  # (U_x, U_y, ω) of the fit
 
 
 class RigidCoupling(NamedTuple):
     """The bodies' rigid faces and the term ``Σ B_k M_k⁻¹ B_kᵀ`` of one step."""
 
     bodies: list[HeldBody]  # the bodies that hold faces, in order
-    index: list[int]  # their numbers among the footprints
     rigid_u: np.ndarray  # (nx + 1, ny) held x faces, all bodies
     rigid_v: np.ndarray  # (nx, ny + 1)
     term: LowRankTerm
@@ -86,7 +84,7 @@ def rigid_coupling(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, footprint
     rigid cells, each body's those its footprint covers."""
     free_ends = np.asarray(boundary.kinds) == OPEN
     rigid_u, rigid_v = np.zeros(u.shape, dtype=bool), np.zeros(v.shape, dtype=bool)
-    bodies, index, columns, inverses = [], [], [], []
+    bodies, columns, inverses = [], [], []
     for k, footprint in enumerate(footprints):
         values = np.ascontiguousarray(footprint.values, dtype=np.float64)
         i0, j0 = footprint.i0, footprint.j0
@@ -100,26 +98,21 @@ def rigid_coupling(grid: Grid, boundary: Boundary, u, v, rho_u, rho_v, footprint
         set_rigid_motion(u, v, on_u, on_v, i0, j0, grid.dx, grid.dy, cx, cy, motion)
         rigid_u[footprint.u_faces] |= on_u
         rigid_v[footprint.v_faces] |= on_v
-        bodies.append(HeldBody(on_u, on_v, i0, j0, (cx, cy), motion))
-        index.append(k)
+        bodies.append(HeldBody(on_u, on_v, i0, j0, (cx, cy)))
         columns.append(_mode_columns(grid, on_u, on_v, i0, j0, cx, cy))
         inverses.append(np.linalg.inv(mass))
-    return RigidCoupling(bodies, index, rigid_u, rigid_v, _low_rank_term(columns, inverses))
+    return RigidCoupling(bodies, rigid_u, rigid_v, _low_rank_term(columns, inverses))
 
 
-def coupled_correction(grid: Grid, coupling: RigidCoupling, u, v, phi: np.ndarray, dt: float) -> np.ndarray:
+def coupled_correction(grid: Grid, coupling: RigidCoupling, u, v, phi: np.ndarray, dt: float) -> None:
     """Add the bodies' part of the correction, ``J_k dt M_k⁻¹ B_kᵀ φ`` on their held faces,
-    to (u, v) in place (the fluid part ``−dt β Gφ`` already applied); returns the bodies'
-    new rigid motions (bodies holding faces, 3)."""
+    to (u, v) in place (the fluid part ``−dt β Gφ`` already applied)."""
     term = coupling.term
     impulse = transpose_product(term.starts, term.cells, term.values, np.ascontiguousarray(phi), 0)
-    motions = np.empty((len(coupling.bodies), MODES))
     for n, body in enumerate(coupling.bodies):
         change = dt * term.blocks[n] @ impulse[MODES * n : MODES * (n + 1)]
         cx, cy = body.centre
         _add_rigid_motion(u, v, body.on_u, body.on_v, body.i0, body.j0, grid.dx, grid.dy, cx, cy, change)
-        motions[n] = body.motion + change
-    return motions
 
 
 def _mode_columns(grid: Grid, on_u, on_v, i0: int, j0: int, cx: float, cy: float):
@@ -178,4 +171,3 @@ def _add_rigid_motion(u, v, on_u, on_v, i0, j0, dx, dy, cx, cy, motion):
         for b in range(on_v.shape[1]):
             if on_v[a, b]:
                 v[i0 + a, j0 + b] += motion[1] + motion[2] * face_lever(i0 + a, j0 + b, 1, dx, cx)
-
