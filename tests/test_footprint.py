@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from blockwave.bodies.footprint import (
     face_fractions,
-    held_faces,
+    rigid_cell_faces,
     rigid_face_fit,
     rigid_motion,
     set_rigid_motion,
@@ -145,7 +145,7 @@ def test_rigid_fit_conserves_momentum_and_keeps_rigid_fields():
     grid = Grid(20, 20, 1.0, 1.0)
     X, Y = grid.centres()
     values = np.clip((0.3 - np.hypot(X - 0.5, Y - 0.45)) / grid.dx + 0.5, 0.0, 1.0)
-    on_u, on_v = held_faces(values, 0, 0, 20, 20, np.zeros(4, dtype=bool))
+    on_u, on_v = rigid_cell_faces(values >= 0.5, 0, 0, 20, 20, np.zeros(4, dtype=bool))
     rng = np.random.default_rng(2)
     u, v = rng.standard_normal((21, 20)), rng.standard_normal((20, 21))
     rho_u, rho_v = rng.uniform(1.0, 2.0, (21, 20)), rng.uniform(1.0, 2.0, (20, 21))
@@ -193,13 +193,20 @@ def test_footprint_windows_index_its_cells_and_faces():
     np.testing.assert_array_equal(fp.within(inner).values, np.where(fp.values == 1.0, fp.values, 0.0))
 
 
-def test_held_faces_are_half_solid_and_leave_closed_domain_faces_out():
+def test_rigid_cell_faces_are_every_side_of_the_cells_and_leave_closed_domain_faces_out():
     fp = solid_fraction(Disc(0.15), (0.05, 0.5), 0.0, GRID)  # cut by the left side
     assert fp.i0 == 0
-    chi_u, chi_v = window_face_fractions(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny)
-    walls = held_faces(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny, np.zeros(4, dtype=bool))
-    open_left = held_faces(fp.values, fp.i0, fp.j0, GRID.nx, GRID.ny, np.array([True, False, False, False]))
-    np.testing.assert_array_equal(open_left[0], chi_u >= 0.5)
-    np.testing.assert_array_equal(open_left[1], chi_v >= 0.5)
+    cells = fp.values >= 0.5
+    walls = rigid_cell_faces(cells, fp.i0, fp.j0, GRID.nx, GRID.ny, np.zeros(4, dtype=bool))
+    open_left = rigid_cell_faces(cells, fp.i0, fp.j0, GRID.nx, GRID.ny, np.array([True, False, False, False]))
+    sides_u = np.zeros((cells.shape[0] + 1, cells.shape[1]), dtype=bool)
+    sides_v = np.zeros((cells.shape[0], cells.shape[1] + 1), dtype=bool)
+    sides_u[:-1] |= cells
+    sides_u[1:] |= cells
+    sides_v[:, :-1] |= cells
+    sides_v[:, 1:] |= cells
+    np.testing.assert_array_equal(open_left[0], sides_u)
+    np.testing.assert_array_equal(open_left[1], sides_v)
     assert open_left[0][0].any() and not walls[0][0].any()
     np.testing.assert_array_equal(walls[0][1:], open_left[0][1:])
+    np.testing.assert_array_equal(walls[1], open_left[1])

@@ -6,8 +6,8 @@ window of cells ``[i0, i0 + ni) x [j0, j0 + nj)``; outside the window ``φ = 0``
 
 Face fraction (the solid part of the face density of :mod:`blockwave.materials`): the
 mean of the two cells sharing the face, ``χ_f = (φ_L + φ_R)/2``; a face on the domain edge
-takes its one cell, ``χ_f = φ_c``. A body *holds* a face where ``χ_f ≥ 1/2``
-(:data:`~blockwave.materials.HELD_FRACTION`), as it holds a cell.
+takes its one cell, ``χ_f = φ_c``. A body *holds* every side of its rigid cells
+(:func:`rigid_cell_faces`; the cells :class:`~blockwave.materials.Materials` marks ``rigid``).
 
 Rigid fit (Patankar 2001, "A formulation for fast computations of rigid particulate
 flows", CTR Annual Research Briefs, 185-196; Sharma & Patankar 2005, J. Comput. Phys. 205,
@@ -45,7 +45,7 @@ import numpy as np
 from numba import njit
 
 from ..grid import Grid
-from ..materials import HELD_FRACTION, x_face_mean, y_face_mean
+from ..materials import x_face_mean, y_face_mean
 from .rigid import as_centres
 
 __all__ = [
@@ -55,8 +55,9 @@ __all__ = [
     "face_fraction",
     "window_face_fractions",
     "face_fractions",
-    "held_faces",
+    "rigid_cell_faces",
     "face_lever",
+    "rigid_fit_system",
     "rigid_face_fit",
     "rigid_cell_moments",
     "set_rigid_motion",
@@ -151,12 +152,24 @@ def face_fractions(cell_fraction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def held_faces(values, i0, j0, nx, ny, free_ends):
-    """Masks of the x and y faces of the window that the body holds (``χ_f ≥``
-    :data:`~blockwave.materials.HELD_FRACTION`), less the domain faces of closed sides
-    (``free_ends``: the OPEN flags of the left, right, bottom and top sides)."""
-    chi_u, chi_v = window_face_fractions(values, i0, j0, nx, ny)
-    on_u, on_v = chi_u >= HELD_FRACTION, chi_v >= HELD_FRACTION
+def rigid_cell_faces(cells, i0, j0, nx, ny, free_ends):
+    """Masks of the x (ni + 1, nj) and y (ni, nj + 1) faces of the window's marked cells
+    ``cells`` (ni, nj) (a body's rigid cells: every side of each), less the domain faces of
+    closed sides (``free_ends``: the OPEN flags of the left, right, bottom and top sides)."""
+    ni, nj = cells.shape
+    on_u = np.zeros((ni + 1, nj), dtype=np.bool_)
+    on_v = np.zeros((ni, nj + 1), dtype=np.bool_)
+    for a in range(ni):
+        for b in range(nj):
+            if cells[a, b]:
+                on_u[a, b] = on_u[a + 1, b] = True
+                on_v[a, b] = on_v[a, b + 1] = True
+    _drop_closed_domain_faces(on_u, on_v, i0, j0, nx, ny, free_ends)
+    return on_u, on_v
+
+
+@njit(cache=True)
+def _drop_closed_domain_faces(on_u, on_v, i0, j0, nx, ny, free_ends):
     last_u, last_v = on_u.shape[0] - 1, on_v.shape[1] - 1
     if i0 == 0 and not free_ends[0]:
         on_u[0, :] = False
@@ -166,7 +179,6 @@ def held_faces(values, i0, j0, nx, ny, free_ends):
         on_v[:, 0] = False
     if j0 + last_v == ny and not free_ends[3]:
         on_v[:, last_v] = False
-    return on_u, on_v
 
 
 # ----------------------------------------------------------------------------- rigid fit
@@ -198,16 +210,24 @@ def _add_faces(matrix, rhs, velocity, weight, marked, i0, j0, axis, h, centre):
 
 
 @njit(cache=True)
-def rigid_face_fit(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
-    """(U_x, U_y, ω) of the weighted least-squares rigid fit of the MAC velocity (u, v) over
-    the marked faces of the window at (i0, j0) (module docstring), about (cx, cy): x faces
-    ``on_u`` (ni + 1, nj) and y faces ``on_v`` (ni, nj + 1), weighted by ``weight_u``
-    (nx + 1, ny) and ``weight_v`` (nx, ny + 1) of the full grid."""
+def rigid_fit_system(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
+    """The 3 x 3 normal equations (matrix, right-hand side) of the weighted least-squares rigid
+    fit of the MAC velocity (u, v) over the marked faces of the window at (i0, j0) (module
+    docstring), about (cx, cy): x faces ``on_u`` (ni + 1, nj) and y faces ``on_v`` (ni, nj + 1),
+    weighted by ``weight_u`` (nx + 1, ny) and ``weight_v`` (nx, ny + 1) of the full grid. With
+    mass weights the matrix is the faces' mass matrix of the rigid modes (U_x, U_y, ω)."""
     matrix = np.zeros((3, 3))
     rhs = np.zeros(3)
     _add_faces(matrix, rhs, u, weight_u, on_u, i0, j0, 0, dy, cy)
     _add_faces(matrix, rhs, v, weight_v, on_v, i0, j0, 1, dx, cx)
     matrix[2, 0], matrix[2, 1] = matrix[0, 2], matrix[1, 2]
+    return matrix, rhs
+
+
+@njit(cache=True)
+def rigid_face_fit(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy):
+    """(U_x, U_y, ω) of the fit of :func:`rigid_fit_system`."""
+    matrix, rhs = rigid_fit_system(u, v, weight_u, weight_v, on_u, on_v, i0, j0, dx, dy, cx, cy)
     return np.linalg.solve(matrix, rhs)
 
 
