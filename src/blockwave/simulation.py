@@ -73,7 +73,6 @@ from .case import Case
 from .constants import BODY_CELL_FRACTION, time_tolerance
 from .flow.absorbing import AbsorbingZones
 from .flow.differential import hydrostatic_pressure
-from .flow.linsolve import NotConverged
 from .flow.scheme import flow_scheme
 from .flow.state import FaceForcing, FlowState
 from .grid import BOTTOM, FREE_SLIP, INFLOW, LEFT, NO_SLIP, RIGHT, TOP, Grid
@@ -383,10 +382,11 @@ class Simulation:
                     self._step(observers)
             except Divergence as error:
                 status, reason = "diverged", one_line(str(error))
-            except NotConverged as error:
-                status, reason = "diverged", failure_line(error, self.state.t, self.state.step + 1)
-            except Exception as error:  # noqa: BLE001 - an unforeseen failure ends the run as one line
-                status, reason = "failed", failure_line(error, self.state.t, self.state.step + 1)
+            except Exception as error:  # noqa: BLE001 - a failure ends the run as one line
+                from .flow.linsolve import NotConverged  # scipy's sparse solvers: loaded when a run fails
+
+                status = "diverged" if isinstance(error, NotConverged) else "failed"
+                reason = failure_line(error, self.state.t, self.state.step + 1)
             if status == "ok" and stop.signal is not None:
                 self.stopped_by = stop.signal
                 status, reason = (

@@ -47,7 +47,9 @@ UMFPACK): docs/measurements.md.
 from __future__ import annotations
 
 import ctypes
+import glob
 import os
+import sys
 import weakref
 from collections.abc import Callable
 from typing import Protocol
@@ -157,6 +159,7 @@ class Pardiso:
     """
 
     def __init__(self):
+        _locate_mkl()
         from pypardiso import PyPardisoSolver  # optional dependency (x86-64 only)
         from pypardiso.pardiso_wrapper import PyPardisoError
 
@@ -233,6 +236,16 @@ class Pardiso:
         self._call(22, matrix, np.zeros(matrix.shape[0]))
         self.factorizations += 1
         return _Solve(lambda b, x0: self._call(33, matrix, b))
+
+
+def _locate_mkl() -> None:
+    """Tell pypardiso where MKL's runtime is (``PYPARDISO_MKL_RT``) when it lies in this
+    environment's ``lib``, as pip installs it: pypardiso would otherwise search the whole
+    environment's tree for it, twice (on import and per solver), a second or more."""
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.so*")), key=len)
+        if found:
+            os.environ["PYPARDISO_MKL_RT"] = found[0]
 
 
 class SuperLUReuse:

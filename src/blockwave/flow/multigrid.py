@@ -301,6 +301,28 @@ def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_it
 # ----------------------------------------------------------------------------- hierarchy
 
 
+@njit(cache=True)
+def _level_arrays(shapes, extra_x, extra_y):
+    """One zero array ``(nx + extra_x, ny + extra_y)`` per level ``(nx, ny)`` of ``shapes``, as the
+    typed list the compiled cycle takes (built here, compiled and cached: a typed list built
+    from Python compiles Numba's list methods afresh in every process)."""
+    arrays = List()
+    for k in range(shapes.shape[0]):
+        arrays.append(np.zeros((shapes[k, 0] + extra_x, shapes[k, 1] + extra_y)))
+    return arrays
+
+
+@njit(cache=True)
+def _fill_couplings(gxs, gys, shifts, gx, gy):
+    """Every level's couplings from the finest level's (gx, gy); returns the coarsest level's."""
+    gxs[0][:, :] = gx
+    gys[0][:, :] = gy
+    last = len(gxs) - 1
+    for k in range(last):
+        _coarse_couplings(gxs[k], gys[k], gxs[k + 1], gys[k + 1], shifts[k, 0], shifts[k, 1])
+    return gxs[last], gys[last]
+
+
 def level_shapes(nx: int, ny: int, hx: float, hy: float) -> list[tuple[int, int]]:
     """Grid sizes from fine to coarsest for cells hx x hy (module docstring, "levels")."""
     shapes = [(nx, ny)]
@@ -347,11 +369,12 @@ class PoissonMultigrid:
         self.shapes = level_shapes(grid.nx, grid.ny, grid.dx, grid.dy)
         self._shifts = _shifts(self.shapes)
         # every level's arrays, allocated once, as typed lists for the compiled cycle
-        self._gxs = List([np.zeros((nx + 1, ny)) for nx, ny in self.shapes])
-        self._gys = List([np.zeros((nx, ny + 1)) for nx, ny in self.shapes])
-        self._rhss = List([np.zeros((nx, ny)) for nx, ny in self.shapes])
-        self._phis = List([np.zeros((nx + 2, ny + 2)) for nx, ny in self.shapes])
-        self._works = List([np.zeros((nx, ny)) for nx, ny in self.shapes])
+        shapes = np.array(self.shapes, dtype=np.int64)
+        self._gxs = _level_arrays(shapes, 1, 0)
+        self._gys = _level_arrays(shapes, 0, 1)
+        self._rhss = _level_arrays(shapes, 0, 0)
+        self._phis = _level_arrays(shapes, 2, 2)
+        self._works = _level_arrays(shapes, 0, 0)
 
     def fine_couplings(self, beta_u: np.ndarray, beta_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Face couplings of the finest level: beta / h^2 inside, 2 beta / h^2 on OPEN sides,
@@ -366,11 +389,10 @@ class PoissonMultigrid:
 
     def _set_up(self, beta_u, beta_v) -> np.ndarray:
         """Every level's couplings for (beta_u, beta_v); returns the coarsest band factor."""
-        gxs, gys = self._gxs, self._gys
-        gxs[0][:, :], gys[0][:, :] = self.fine_couplings(beta_u, beta_v)
-        for k in range(len(self.shapes) - 1):
-            _coarse_couplings(gxs[k], gys[k], gxs[k + 1], gys[k + 1], *self._shifts[k])
-        return band_factor(gxs[-1], gys[-1], self.singular)
+        coarsest_gx, coarsest_gy = _fill_couplings(
+            self._gxs, self._gys, self._shifts, *self.fine_couplings(beta_u, beta_v)
+        )
+        return band_factor(coarsest_gx, coarsest_gy, self.singular)
 
     def operator(self, beta_u, beta_v, phi: np.ndarray) -> np.ndarray:
         """``A phi`` on the finest level (for tests and diagnostics)."""

@@ -16,18 +16,19 @@ fluid whose viscosity :mod:`blockwave.bodies.penalty` raises (``penalises_bodies
 * ``"projection"``: :class:`~blockwave.flow.projection.ProjectionScheme`, an explicit
   predictor and a multigrid pressure projection.
 
-A third scheme is a module with a class of this interface, added to :data:`SCHEMES` (and to the
-choices of the case's ``[solver] scheme``).
+A third scheme is a module of this package with a class of this interface, added to
+:data:`SCHEMES` by its module and class names (and to the choices of the case's ``[solver]
+scheme``). A scheme's module is imported when a case picks it: a projection run loads no
+sparse solver.
 """
 
 from __future__ import annotations
 
+import importlib
 from typing import Protocol, runtime_checkable
 
 from ..grid import Boundary, Grid
 from ..materials import Materials
-from .lagrangian import AugmentedLagrangianScheme
-from .projection import ProjectionScheme
 from .state import FaceForcing, FlowState, StepResult
 
 
@@ -57,14 +58,18 @@ class FlowScheme(Protocol):
         """``result`` with the bodies (their footprints and centres, (n, 2)) moving rigidly."""
 
 
-SCHEMES = {scheme.name: scheme for scheme in (AugmentedLagrangianScheme, ProjectionScheme)}
+SCHEMES = {  # the case's [solver] scheme -> (module of this package, class)
+    "augmented-lagrangian": ("lagrangian", "AugmentedLagrangianScheme"),
+    "projection": ("projection", "ProjectionScheme"),
+}
 
 
 def flow_scheme(solver, grid: Grid, boundary: Boundary) -> FlowScheme:
     """The scheme of a case's ``[solver]`` section (``case.solver``: scheme, tolerance,
     max_iterations, multigrid_iterations, augmentation, limiter, linear) on this grid and boundary."""
     try:
-        scheme = SCHEMES[solver.scheme]
+        module, name = SCHEMES[solver.scheme]
     except KeyError:
         raise ValueError(f"unknown flow scheme {solver.scheme!r}; available: {sorted(SCHEMES)}") from None
+    scheme = getattr(importlib.import_module(f"{__package__}.{module}"), name)
     return scheme.from_solver(solver, grid, boundary)

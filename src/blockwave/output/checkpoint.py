@@ -29,13 +29,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import h5py
 import numpy as np
 
 from ..case import Case, CaseError, format_value
 from .runfolder import RunFolderError
 from .series import replacing
+
+if TYPE_CHECKING:
+    import h5py
 
 FILE_NAME = "checkpoint.h5"
 FORMAT_NAME = "blockwave-checkpoint"
@@ -55,6 +58,8 @@ class Checkpoint:
 
 def write_checkpoint(path: str | os.PathLike, case_text: str, state: dict) -> None:
     """Write ``state`` (owner name → state dict) and the case text to ``path`` atomically."""
+    import h5py  # loaded by the first checkpoint (a run's end at the latest), not before its first step
+
     with replacing(path) as temporary, h5py.File(temporary, "w") as handle:
         handle.attrs.update(
             format=FORMAT_NAME, version=FORMAT_VERSION, time=float(state["flow"]["t"]), step=int(state["flow"]["step"])
@@ -72,6 +77,8 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
             source,
             "missing; expected the checkpoint a run writes at its end (and every output.checkpoint_every s)",
         )
+    import h5py
+
     try:
         with h5py.File(source, "r") as handle:
             _check_format(source, handle.attrs)
@@ -108,6 +115,8 @@ def _write_group(group: h5py.Group, data: dict) -> None:
 
 
 def _read_group(group: h5py.Group) -> dict:
+    import h5py
+
     out = {}
     for name, item in group.items():
         if isinstance(item, h5py.Group):

@@ -18,10 +18,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import imageio_ffmpeg
-import matplotlib
-from matplotlib.animation import FFMpegWriter
-
 from ..grid import Grid
 from .plots import DPI, FIGURE_WIDTH_IN, draw_state, frame_height_in, new_figure
 from .vtk import read_cell_data, read_pvd
@@ -31,6 +27,10 @@ MOVIE_FPS = 10
 
 def write_movie(fields_pvd: str | os.PathLike, grid: Grid, path: str | os.PathLike) -> Path:
     """Encode every snapshot listed in ``fields_pvd`` into the MP4 ``path``; returns the path."""
+    import imageio_ffmpeg  # the encoder and matplotlib load with the first movie, not with the run
+    import matplotlib
+    from matplotlib.animation import FFMpegWriter
+
     target = Path(path)
     matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
     figure = new_figure(FIGURE_WIDTH_IN, frame_height_in(grid))

@@ -19,10 +19,9 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from blockwave.grid import Grid
 from blockwave.output.series import read_rows, replacing
@@ -33,6 +32,9 @@ FIGURE_WIDTH_IN = 8.0
 DPI = 100
 SOLID_GREY = 0.45
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 
 def _arrow_strides(grid: Grid) -> tuple[int, int]:
     """Cell strides in x and y giving ~ARROWS_ACROSS arrows across, square spacing."""
@@ -42,7 +44,11 @@ def _arrow_strides(grid: Grid) -> tuple[int, int]:
 
 
 def new_figure(width_in: float, height_in: float) -> Figure:
-    """A private figure with its own Agg canvas (no pyplot state)."""
+    """A private figure with its own Agg canvas (no pyplot state); matplotlib is imported here, by
+    the first figure a run draws, so a run that draws none never loads it."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     figure = Figure(figsize=(width_in, height_in), dpi=DPI)
     FigureCanvasAgg(figure)
     return figure

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import h5py
 import numpy as np
 
 from ..grid import Grid
@@ -26,11 +26,16 @@ from .runfolder import RunFolderError
 
 FILE_NAME = "surface.h5"
 
+if TYPE_CHECKING:
+    import h5py
+
 
 class SurfaceProfiles:
     """The growing ``surface.h5`` of one run."""
 
     def __init__(self, path: str | os.PathLike, grid: Grid, rows: int | None = None):
+        import h5py  # loaded by a run with gauges, the one that writes this file
+
         self.path = Path(path)
         if rows is None or (rows == 0 and not self.path.exists()):
             self._file = h5py.File(self.path, "w")
@@ -47,6 +52,8 @@ class SurfaceProfiles:
         return cls(path, grid, rows)
 
     def _reopened(self, rows: int, nx: int) -> h5py.File:
+        import h5py
+
         found = None
         if self.path.is_file():
             with h5py.File(self.path, "r") as existing:
@@ -74,5 +81,7 @@ class SurfaceProfiles:
 
 def read_profiles(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``x`` (nx,), ``t`` (n,) and ``elevation`` (n, nx) of a ``surface.h5``."""
+    import h5py
+
     with h5py.File(path, "r") as handle:
         return handle["x"][...], handle["t"][...], handle["elevation"][...]

@@ -9,7 +9,9 @@ wall second). Otherwise (a log file, a batch job) one plain line is printed ever
 
 where cell-steps/s counts the steps since the start of this run (times ``cells``,
 left out when ``cells`` is 0) and the ETA assumes the mean simulated-time rate so
-far holds. Closing prints nothing more: the simulation prints its final line.
+far holds. Both leave out the wall time Numba spent compiling kernels
+(:mod:`blockwave.compiling`: the first run after an install), and so does the bar's
+rate. Closing prints nothing more: the simulation prints its final line.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from datetime import timedelta
 from typing import TextIO
 
 from tqdm import tqdm
+
+from ..compiling import compile_seconds
 
 BAR_FORMAT = "{l_bar}{bar}| {n:.4g}/{total:g} s [{elapsed}<{remaining}{postfix}]"
 
@@ -55,6 +59,7 @@ class Progress:
         self.stream = sys.stderr if stream is None else stream
         self.wall_start = time.monotonic()
         self.last_print = self.wall_start
+        self.compiled_at_start = self.compiled = compile_seconds()
         self.bar = self._open_bar() if enabled and self.stream.isatty() else None
 
     def _open_bar(self) -> tqdm:
@@ -66,17 +71,20 @@ class Progress:
         """Report that step ``step`` (of size ``dt``) reached simulated time ``t``."""
         if not self.enabled:
             return
+        compiled, self.compiled = self.compiled, compile_seconds()
         if self.bar is not None:
+            self.bar.last_print_t += self.compiled - compiled  # the rate's next sample: no compiling
             self.bar.set_postfix_str(f"dt={dt:.2e} s, step {step}", refresh=False)
             self.bar.update(min(t, self.t_end) - self.bar.n)
             return
         now = time.monotonic()
         if now - self.last_print >= self.interval:
             self.last_print = now
-            print(self.line(t, dt, step, now - self.wall_start), file=self.stream, flush=True)
+            computing = now - self.wall_start - (self.compiled - self.compiled_at_start)
+            print(self.line(t, dt, step, computing), file=self.stream, flush=True)
 
     def line(self, t: float, dt: float, step: int, elapsed: float) -> str:
-        """The plain progress line after ``elapsed`` wall seconds of this run."""
+        """The plain progress line after ``elapsed`` wall seconds of this run (compiling left out)."""
         percent = 100.0 * t / self.t_end if self.t_end > 0.0 else 100.0
         parts = [f"t = {t:.4g} s / {self.t_end:g} s ({percent:.0f} %)", f"dt = {dt:.2e} s", f"step {step}"]
         if self.cells and elapsed > 0.0:

@@ -32,7 +32,6 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
-from pyevtk.hl import gridToVTK
 
 from blockwave.grid import Grid
 from blockwave.output.series import write_text_atomic
@@ -105,6 +104,8 @@ class FieldWriter:
         ``cell_fields`` maps names to (nx, ny) cell arrays; ``vectors`` maps names
         to cell-centred ``(ux, uy)`` pairs (see :func:`cell_centred_velocity`).
         """
+        from pyevtk.hl import gridToVTK  # loaded by the first snapshot: a run without fields never needs it
+
         name = _snapshot_name(len(self.entries))
         partial = self.fields_dir / f".{name}.partial"
         written = gridToVTK(

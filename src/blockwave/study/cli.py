@@ -14,7 +14,6 @@ from pathlib import Path
 
 from ..case import CaseError
 from ..output.runfolder import RunFolderError
-from .sweep import EXIT_BAD_INPUT, EXIT_OK, STUDY_FILE
 
 
 def add_sweep_parser(commands) -> None:
@@ -51,12 +50,15 @@ def run_sweep(arguments: argparse.Namespace) -> int:
 
 
 def is_study_folder(folder: Path) -> bool:
+    from .sweep import STUDY_FILE  # the study modules load for a study's commands only
+
     return (Path(folder) / STUDY_FILE).is_file()
 
 
 def plot_study_folder(folder: Path, metric: str | None, against: str | None) -> int:
     from .plot import plot_study
     from .schema import StudyError
+    from .sweep import EXIT_BAD_INPUT, EXIT_OK
 
     try:
         drawn = plot_study(folder, metric, against)
