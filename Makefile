@@ -1,7 +1,8 @@
 # blockwave: `make demo` runs the shipped landslide case (gauge plot and movie into out/$(CASE)/),
 # `make test` the test suite (on every core: pytest-xdist, a test file per worker), `make test-fast`
 # skips the slow physics validations, `make lint` checks style (ruff), `make format` applies it,
-# `make fuzz` runs the long fuzz profile. Each creates .venv and installs the package first.
+# `make fuzz` runs the long fuzz profile. Each creates .venv and installs the package first, then
+# compiles the Numba kernels of the shipped runs into their cache (`python -m blockwave.precompile`).
 PYTHON ?= python3
 VENV ?= .venv
 CASE ?= landslide-discs
@@ -14,6 +15,7 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m blockwave.precompile
 	touch $@
 
 demo: $(VENV)/.installed

@@ -236,3 +236,42 @@ def test_a_warning_is_one_line(capsys):
     cli.main(["cases"])
     warnings.warn("polygon bodies meet walls\nby their outline", UserWarning, stacklevel=1)
     assert capsys.readouterr().err == "blockwave: warning: UserWarning: polygon bodies meet walls by their outline\n"
+
+
+RECORD_IMPORTS = """
+import json, sys
+from blockwave import cli, simulation
+
+HEAVY = ("matplotlib", "h5py", "dask", "distributed", "xarray", "pyevtk", "pypardiso", "scipy.sparse.linalg")
+seen = {}
+advance = simulation.Simulation.advance
+
+def advance_recording(self, dt):  # what is loaded when the first step starts
+    seen.setdefault("first step", [name for name in HEAVY if name in sys.modules])
+    return advance(self, dt)
+
+simulation.Simulation.advance = advance_recording
+code = cli.main(sys.argv[1:])
+print(json.dumps({"code": code, **seen, "exit": [name for name in HEAVY if name in sys.modules]}))
+"""
+
+
+def test_a_run_without_outputs_loads_no_library_of_outputs_before_its_first_step(tmp_path):
+    """A projection run with no frames, fields or gauges: no study engine (Dask, xarray) and no
+    sparse solver ever; of the libraries of outputs (matplotlib, h5py, pyevtk) only h5py, for the
+    checkpoint the run's end writes."""
+    import json
+    import subprocess
+    import sys
+
+    settings = ["solver.scheme=projection", "domain.cells=[16,8]", "time.end=0.002", "output.gauges=[]"]
+    settings += ["output.frames=false", "output.fields=false"]
+    arguments = ["run", "dam-break", "--out", str(tmp_path / "out"), "--quiet"]
+    arguments += [item for setting in settings for item in ("--set", setting)]
+    done = subprocess.run(
+        [sys.executable, "-c", RECORD_IMPORTS, *arguments], capture_output=True, text=True, timeout=300
+    )
+    record = json.loads(done.stdout)
+    assert record["code"] == cli.EXIT_OK, done.stderr
+    assert record["first step"] == []
+    assert record["exit"] == ["h5py"]

@@ -134,7 +134,10 @@ def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: boo
     except (CaseError, RunFolderError) as error:
         print(error, file=sys.stderr)
         return EXIT_BAD_INPUT
-    return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet)))
+    from .compiling import announce_compiling  # numba's event API: loaded with the run, not with the CLI
+
+    with announce_compiling(None if quiet else sys.stderr):
+        return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet)))
 
 
 def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
@@ -145,14 +148,16 @@ def restart_case(run_dir: Path, overrides: list[str], quiet: bool) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    from .compiling import announce_compiling
     from .simulation import Simulation
 
-    try:
-        simulation = Simulation.restart(run_dir, overrides, quiet)
-    except (CaseError, RunFolderError) as error:
-        print(error, file=sys.stderr)
-        return EXIT_BAD_INPUT
-    return _guarded(lambda: _exit_code(simulation))
+    with announce_compiling(None if quiet else sys.stderr):
+        try:
+            simulation = Simulation.restart(run_dir, overrides, quiet)
+        except (CaseError, RunFolderError) as error:
+            print(error, file=sys.stderr)
+            return EXIT_BAD_INPUT
+        return _guarded(lambda: _exit_code(simulation))
 
 
 def plot_run(run_dir: Path, metric: str | None = None, against: str | None = None) -> int:
@@ -191,6 +196,6 @@ def _exit_code(simulation) -> int:
 
 
 def _simulation(case: Case, out_dir: Path, quiet: bool):
-    from .simulation import Simulation  # imported once the case is valid: it compiles Numba kernels
+    from .simulation import Simulation  # imported once the case is valid: it loads Numba's kernels
 
     return Simulation(case, out_dir=out_dir, quiet=quiet)
