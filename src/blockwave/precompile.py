@@ -3,10 +3,11 @@
 A kernel compiles the first time a process calls it with no entry for it in Numba's cache
 (:mod:`blockwave.compiling`): without this step, the first run after an install spends its
 first minute or two compiling. The install step of ``make demo`` and ``make test`` runs this
-module, which runs a few steps of shipped cases that together reach the kernels of a run:
+module, which runs the first steps of shipped cases that together reach the kernels of a run:
 
-* ``landslide-discs`` (``make demo``'s case): the projection, discs in resting contact on a
-  slope, polygon obstacles, an absorbing zone, gauges, fields and frames;
+* ``landslide-discs`` (``make demo``'s case) to 0.35 s, past the first collision drive: the
+  projection, discs in resting contact on a slope, polygon obstacles, an absorbing zone,
+  gauges, fields, frames and the movie;
 * ``dam-break-obstacle`` with the augmented Lagrangian (the paper's scheme, the default of a
   case that names none).
 
@@ -25,8 +26,8 @@ import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-RUNS = {  # shipped case -> overrides: a few steps, one snapshot at t = 0 with every output on
-    "landslide-discs": ["time.end=0.02"],
+RUNS = {  # shipped case -> overrides: the first steps, with every output on
+    "landslide-discs": ["time.end=0.35"],  # to the first drive of a collision (t = 0.14-0.31 s)
     "dam-break-obstacle": ["solver.scheme=augmented-lagrangian", "domain.cells=[24,24]", "time.end=0.005"],
 }
 
