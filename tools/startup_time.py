@@ -1,0 +1,80 @@
+"""Start-up of ``blockwave run``: a one-step 16 x 12 run, timed as a user feels it.
+
+    python tools/startup_time.py [TREE] [--runs 5]
+
+For each of three runs of ``dam-break-obstacle`` at 16 x 12 cells to t = 1 ms (the augmented
+Lagrangian with the case's outputs; the projection with them; the projection with no frames,
+fields or gauges), ``--runs`` processes of ``blockwave run`` from the source tree ``TREE``
+(default: this one, its Numba cache as it is: run once first to time a warm start), and prints
+the medians of: the wall time from the start of the process to its first step (a wrapper
+around ``Simulation.advance`` records it), the whole process's wall time, and its CPU time
+(user + sys), with the load average at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+FIRST_STEP = """
+import sys, time
+from blockwave import cli, simulation
+advance = simulation.Simulation.advance
+def first(self, dt):
+    if not hasattr(first, "at"):
+        first.at = time.time()
+        print(f"FIRST STEP {first.at!r}", file=sys.stderr)
+    return advance(self, dt)
+simulation.Simulation.advance = first
+sys.exit(cli.main(sys.argv[1:]))
+"""
+NO_OUTPUTS = ["output.frames=false", "output.fields=false", "output.gauges=[]"]
+RUNS = {
+    "augmented Lagrangian, the case's outputs": [],
+    "projection, the case's outputs": ["solver.scheme=projection"],
+    "projection, no frames, fields or gauges": ["solver.scheme=projection", *NO_OUTPUTS],
+}
+
+
+def timed_run(tree: Path, overrides: list[str], out: Path) -> tuple[float, float, float]:
+    """(to the first step, whole process, CPU) of one run, in seconds."""
+    settings = ["domain.cells=[16,12]", "time.end=1e-3", *overrides]
+    arguments = ["run", "dam-break-obstacle", "--out", str(out), "--quiet"]
+    arguments += [item for setting in settings for item in ("--set", setting)]
+    environment = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    started = time.time()
+    done = subprocess.run(
+        [sys.executable, "-c", FIRST_STEP, *arguments], capture_output=True, text=True, env=environment, check=True
+    )
+    whole = time.time() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    first = float(done.stderr.split("FIRST STEP ")[1].split()[0]) - started
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return first, whole, cpu
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("tree", nargs="?", type=Path, default=Path(__file__).resolve().parent.parent)
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="startup-") as out:
+        for label, overrides in RUNS.items():
+            times = [timed_run(args.tree, overrides, Path(out)) for _ in range(args.runs)]
+            first, whole, cpu = (statistics.median(column) for column in zip(*times))
+            load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
+            record = {"run": label, "first_step_s": first, "whole_s": whole, "cpu_s": cpu, "load": load}
+            print(json.dumps(record), flush=True)
+
+
+if __name__ == "__main__":
+    main()
