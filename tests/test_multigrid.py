@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from blockwave.flow.multigrid import PoissonMultigrid, level_shapes
+from blockwave.flow.multigrid import PoissonMultigrid
+from blockwave.flow.multigrid_levels import level_shapes
 from blockwave.grid import FREE_SLIP, NO_SLIP, OPEN, Grid
 from blockwave.materials import x_face_mean, y_face_mean
 

@@ -27,27 +27,11 @@ call. The cycle is symmetric, as CG needs:
 
 * smoothing: red-black Gauss-Seidel, red then black before the coarse correction, black
   then red after it (the adjoint sweep);
-* levels: cell agglomeration, a coarse cell the 2 x 2 fine cells ``(2I..2I+1, 2J..2J+1)``
-  (a side of odd length ends in aggregates one cell wide): 48² → 24², 12², 6², 3², 2²;
-  175² → 88², 44², …, 2². A direction is halved while it has more than 2 cells and its
-  cells are at most sqrt(2) longer than those of the other direction (or the other has
-  2 cells left): cells longer one way are coarsened along the other only
-  (semi-coarsening, Trottenberg et al. §5.1), until they are near square, for the
-  point smoother damps only the errors smooth along the strong couplings. Every grid
-  ends with at most 2 x 2 cells;
+* levels and coarse operators: :mod:`blockwave.flow.multigrid_levels` (cell agglomeration,
+  semi-coarsening where cells are long, half the Galerkin operator);
 * transfer: piecewise-constant prolongation P (a fine cell takes the correction of the
   coarse cell holding it) and restriction R = P^T (the sum of the fine residuals of an
   aggregate);
-* coarse operators: half the Galerkin operator, ``A_c = P^T A P / 2``: a coarse face's
-  coupling is half the sum of the fine couplings across it (the sum alone across the
-  faces along a direction that is not coarsened). On 2 x 2 aggregates this is
-  rediscretisation with the mean of the two fine face coefficients ("conductances in
-  parallel", Wesseling 1992, *An Introduction to Multigrid Methods*, §5.6) up to the
-  factor 4 of the coarse cell's area, which keeps the coarse operators aware of where
-  the density jumps; the factor 1/2 corrects the too-stiff coarse operator of constant
-  interpolation (the over-correction of aggregation, Braess 1995, Numer. Math. 70, 281;
-  Blaheta 1986), and CG absorbs the rest (iteration counts, and the transfers and
-  coarse operators measured against these: docs/measurements.md);
 * coarsest level: the direct solve of :mod:`blockwave.flow.band_cholesky`.
 
 Stop: ``max|b - A phi| <= max(atol, rtol max|b|)``. With a low-rank term
@@ -70,16 +54,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from numba.typed import List
 
 from ..grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Grid
 from .band_cholesky import band_factor, band_solve
 from .low_rank import NO_LOW_RANK, LowRankTerm, add_low_rank
+from .multigrid_levels import fill_couplings, level_arrays, level_shapes, level_shifts
 
 SMOOTHING_SWEEPS = 2  # red-black sweeps before and after the coarse correction
-COARSEST_SIDE = 2  # coarsening stops when a side has this many cells or fewer
-COARSE_SCALE = 0.5  # on the couplings across a coarsened direction (A_c = P^T A P / 2 when both are)
-ASPECT_LIMIT = 2.0**0.5  # a direction is coarsened while its cells are at most this much longer than the shortest
 
 
 # ----------------------------------------------------------------------------- stencil kernels
@@ -166,24 +147,6 @@ def _restrict(fine, coarse, sx, sy):
     for i in range(nx):
         for j in range(ny):
             coarse[i >> sx, j >> sy] += fine[i, j]
-
-
-@njit(cache=True)
-def _coarse_couplings(gx, gy, cgx, cgy, sx, sy):
-    """Couplings of the coarse level into (cgx, cgy): the sum of the fine couplings across
-    each coarse face (coarse face I lies on fine face min(2I, nx) along a coarsened
-    direction), times COARSE_SCALE on the faces normal to a coarsened direction."""
-    nx, ny = gy.shape[0], gx.shape[1]
-    scale_x, scale_y = COARSE_SCALE if sx else 1.0, COARSE_SCALE if sy else 1.0
-    cgx[:, :] = 0.0
-    cgy[:, :] = 0.0
-    for big_i in range(cgx.shape[0]):
-        i = min(big_i << sx, nx)
-        for j in range(ny):
-            cgx[big_i, j >> sy] += scale_x * gx[i, j]
-    for i in range(nx):
-        for big_j in range(cgy.shape[1]):
-            cgy[i >> sx, big_j] += scale_y * gy[i, min(big_j << sy, ny)]
 
 
 # ----------------------------------------------------------------------------- V-cycle and CG
@@ -308,57 +271,6 @@ def _pcg(gxs, gys, shifts, rhss, phis, works, factor, pin, b, phi, limit, max_it
     return max_iterations, residual
 
 
-# ----------------------------------------------------------------------------- hierarchy
-
-
-@njit(cache=True)
-def _level_arrays(shapes, extra_x, extra_y):
-    """One zero array ``(nx + extra_x, ny + extra_y)`` per level ``(nx, ny)`` of ``shapes``, as the
-    typed list the compiled cycle takes (built here, compiled and cached: a typed list built
-    from Python compiles Numba's list methods afresh in every process)."""
-    arrays = List()
-    for k in range(shapes.shape[0]):
-        arrays.append(np.zeros((shapes[k, 0] + extra_x, shapes[k, 1] + extra_y)))
-    return arrays
-
-
-@njit(cache=True)
-def _fill_couplings(gxs, gys, shifts, gx, gy):
-    """Every level's couplings from the finest level's (gx, gy); returns the coarsest level's."""
-    gxs[0][:, :] = gx
-    gys[0][:, :] = gy
-    last = len(gxs) - 1
-    for k in range(last):
-        _coarse_couplings(gxs[k], gys[k], gxs[k + 1], gys[k + 1], shifts[k, 0], shifts[k, 1])
-    return gxs[last], gys[last]
-
-
-def level_shapes(nx: int, ny: int, hx: float, hy: float) -> list[tuple[int, int]]:
-    """Grid sizes from fine to coarsest for cells hx x hy (module docstring, "levels")."""
-    shapes = [(nx, ny)]
-    while nx > COARSEST_SIDE or ny > COARSEST_SIDE:
-        finest = min(hx, hy)
-        along_x = nx > COARSEST_SIDE and (hx <= ASPECT_LIMIT * finest or ny <= COARSEST_SIDE)
-        along_y = ny > COARSEST_SIDE and (hy <= ASPECT_LIMIT * finest or nx <= COARSEST_SIDE)
-        if along_x:
-            nx, hx = (nx + 1) // 2, 2.0 * hx
-        if along_y:
-            ny, hy = (ny + 1) // 2, 2.0 * hy
-        shapes.append((nx, ny))
-    return shapes
-
-
-def _shifts(shapes: list[tuple[int, int]]) -> np.ndarray:
-    """(levels - 1, 2): 1 where a level's side is halved on the next level, else 0."""
-    return np.array(
-        [
-            [int(c != f) for f, c in zip(fine, coarse, strict=True)]
-            for fine, coarse in zip(shapes, shapes[1:], strict=False)
-        ],
-        dtype=np.int64,
-    ).reshape(-1, 2)
-
-
 @dataclass
 class SolveResult:
     phi: np.ndarray
@@ -377,14 +289,14 @@ class PoissonMultigrid:
         self.kinds = np.asarray(kinds, dtype=np.int64)
         self.singular = not bool(np.any(self.kinds == OPEN))
         self.shapes = level_shapes(grid.nx, grid.ny, grid.dx, grid.dy)
-        self._shifts = _shifts(self.shapes)
+        self._shifts = level_shifts(self.shapes)
         # every level's arrays, allocated once, as typed lists for the compiled cycle
         shapes = np.array(self.shapes, dtype=np.int64)
-        self._gxs = _level_arrays(shapes, 1, 0)
-        self._gys = _level_arrays(shapes, 0, 1)
-        self._rhss = _level_arrays(shapes, 0, 0)
-        self._phis = _level_arrays(shapes, 2, 2)
-        self._works = _level_arrays(shapes, 0, 0)
+        self._gxs = level_arrays(shapes, 1, 0)
+        self._gys = level_arrays(shapes, 0, 1)
+        self._rhss = level_arrays(shapes, 0, 0)
+        self._phis = level_arrays(shapes, 2, 2)
+        self._works = level_arrays(shapes, 0, 0)
 
     def fine_couplings(self, beta_u: np.ndarray, beta_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Face couplings of the finest level: beta / h^2 inside, 2 beta / h^2 on OPEN sides,
@@ -399,7 +311,7 @@ class PoissonMultigrid:
 
     def _set_up(self, beta_u, beta_v) -> np.ndarray:
         """Every level's couplings for (beta_u, beta_v); returns the coarsest band factor."""
-        coarsest_gx, coarsest_gy = _fill_couplings(
+        coarsest_gx, coarsest_gy = fill_couplings(
             self._gxs, self._gys, self._shifts, *self.fine_couplings(beta_u, beta_v)
         )
         return band_factor(coarsest_gx, coarsest_gy, self.singular)
