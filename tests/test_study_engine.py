@@ -3,7 +3,7 @@ again, a point that diverges, and the same study on an external scheduler with t
 
 The study (tests/study_texts.py KILL_STUDY) has four points of the tiny case: p0 short, p1 and
 p2 long, p3 spun beyond the run's speed limit. The first sweep gets SIGTERM (what ``kill``
-sends; Ctrl-C's SIGINT takes the same path) as soon as a point has finished: p0, while p1 runs.
+sends; Ctrl-C's SIGINT takes the same path) once p0 has finished and p1 is logging steps.
 The second sweep must keep p0 without running it, continue p1 from its checkpoint and run the
 other two, so it runs three points; p3 ends ``diverged`` and the rest ``ok``. The same study run
 through ``dask scheduler`` + two ``dask worker`` processes must give the same rows, but for what
@@ -49,14 +49,26 @@ def _finished_points(out: Path) -> list[str]:
     return done
 
 
+def _stepping(point: Path) -> bool:
+    """Whether the point's run has logged steps (a point queued behind p0 on one worker may not
+    have started when p0 ends; stopped before its first step, it would have no checkpoint)."""
+    try:
+        return (point / "series.csv").read_text().count("\n") > 3
+    except OSError:
+        return False
+
+
 @pytest.fixture(scope="module")
 def local(tmp_path_factory):
-    """The first sweep stopped after its first point, then the second; their codes and rows."""
+    """The first sweep stopped once its first point has finished and p1 is stepping, then the
+    second; their codes and rows."""
     root = tmp_path_factory.mktemp("local")
     study, out = write_study(root, KILL_STUDY), root / "study"
     first = _sweep(study, out, "--jobs", "2")
     deadline = time.monotonic() + START_TIMEOUT
-    while not _finished_points(out) and first.poll() is None and time.monotonic() < deadline:
+    while not (_finished_points(out) and _stepping(out / "p1")) and first.poll() is None:
+        if time.monotonic() > deadline:
+            break
         time.sleep(0.05)
     first.send_signal(signal.SIGTERM)
     first_code = first.wait(timeout=120)
