@@ -129,12 +129,16 @@ def test_sloshing_period_and_volume(tmp_path, scheme):
     period = 2 * np.pi / np.sqrt(g * k * np.tanh(k * h))
     nx = 32
     gauges = ",".join(f"{(i + 0.5) / nx:.6f}" for i in range(nx))
+    # the implicit scheme's step is bounded by the case's dt_max alone: 0.01 s is ω dt = 0.053,
+    # a period shift O((ω dt)²) ~ 1e-3, well inside the 2 %; the explicit one keeps 0.005 s
+    dt_max = 0.01 if scheme == "augmented-lagrangian" else 0.005
     out = tmp_path / "slosh"
     case = Case.load(
         "sloshing",
         [
             f"domain.cells=[{nx},24]",
             f"time.end={10 * period}",
+            f"time.dt_max={dt_max}",
             "output.fields=false",
             f"output.gauges=[{gauges}]",
             f"solver.scheme={scheme}",
