@@ -1,10 +1,12 @@
 """One point on a worker: what its folder says it needs, and a point run without Dask."""
 
 import json
+import os
 
 import pytest
 
 from blockwave.case import Case
+from blockwave.study import runner
 from blockwave.study.runner import PointTask, plan, run_point
 from study_texts import TINY_CASE
 
@@ -62,3 +64,11 @@ def test_a_point_runs_as_blockwave_run_in_its_folder(tmp_path):
     assert outcome.summary == summary
     assert (folder / "case.toml").read_text() == CASE_TOML  # the run's own copy: the same text
     assert "status ok" in (folder / "run.log").read_text()
+
+
+def test_a_points_run_gets_the_workers_environment_less_the_nannys_malloc_trimming(monkeypatch):
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    environment = runner.child_environment()
+    assert "MALLOC_TRIM_THRESHOLD_" not in environment
+    assert environment["OMP_NUM_THREADS"] == "1" and environment["PATH"] == os.environ["PATH"]

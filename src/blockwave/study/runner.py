@@ -20,8 +20,13 @@ polls every :data:`POLL_SECONDS`; once set, the task sends the child SIGTERM, on
 finishes the step it is in, writes the checkpoint and ends ``interrupted``
 (:mod:`blockwave.interrupt`); SIGTERM rather than SIGINT because a worker may have been
 started with SIGINT ignored, a disposition its children inherit until their run installs its
-handler, while SIGTERM ends a child still starting up (nothing of it to keep). A point not
-yet started is left ``pending``. The task
+handler, while SIGTERM ends a child still starting up (nothing of it to keep). The child
+gets the worker's environment less ``MALLOC_TRIM_THRESHOLD_``, which Dask's nanny sets for
+its workers (to 64 KiB, distributed's ``nanny.pre-spawn-environ``): inherited, it makes
+glibc hand every freed array of more than 64 KiB back to the system, and a run's time loop
+then spends a third longer in page faults (2.9 s against 3.8 s for 111 steps on 96 × 288);
+the nanny's one-thread limits for OpenMP, MKL and OpenBLAS stay. A point not yet started is
+left ``pending``. The task
 holds an exclusive lock on the folder's ``.lock`` (``flock``), handed to the child too, so a
 child outliving a lost worker keeps a rescheduled task of its point waiting until it ends.
 """
@@ -30,6 +35,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -45,6 +51,7 @@ LOG_FILE = "run.log"
 LOCK_FILE = ".lock"
 FINISHED = ("ok", "diverged")  # outcomes of a deterministic run that a rerun would repeat
 POLL_SECONDS = 0.25  # how often a running point looks at the study's stop event
+WORKER_ONLY_ENVIRONMENT = ("MALLOC_TRIM_THRESHOLD_",)  # set by Dask's nanny, left out of a run's
 EXIT_BAD_INPUT = 2  # blockwave run's exit status for a folder or checkpoint it cannot use
 
 
@@ -147,7 +154,12 @@ def _run_child(task: PointTask, folder: Path, lock, arguments: list[str]) -> tup
     command = [sys.executable, "-m", "blockwave", "run", *arguments, "--quiet"]
     with open(folder / LOG_FILE, "a", encoding="utf-8") as log:
         child = subprocess.Popen(
-            command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, pass_fds=(lock.fileno(),)
+            command,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            pass_fds=(lock.fileno(),),
+            env=child_environment(),
         )
         interrupted = False
         while True:
@@ -157,6 +169,12 @@ def _run_child(task: PointTask, folder: Path, lock, arguments: list[str]) -> tup
                 if not interrupted and _stop_requested(task.stop_event):
                     child.send_signal(signal.SIGTERM)
                     interrupted = True
+
+
+def child_environment() -> dict[str, str]:
+    """The environment of a point's run: the worker's, less the nanny's malloc trimming (module
+    docstring)."""
+    return {name: value for name, value in os.environ.items() if name not in WORKER_ONLY_ENVIRONMENT}
 
 
 def _stop_requested(name: str | None) -> bool:
