@@ -7,7 +7,8 @@ Hirt & Nichols 1981) mixes the phase properties linearly by volume:
 
     ρ_c = C ρ_w + Σ φ_k ρ_k + χ ρ_w + (1 − C − Σφ_k − χ) ρ_a,
 
-so a body's mass is exact whatever its position on the grid. An obstacle carries
+so a body's mass is exact whatever its position on the grid, except along a wall (below).
+An obstacle carries
 water's properties: the Brinkman term, not its viscosity, holds it at rest, and
 water's density keeps the matrix scaled as in the fluid.
 
@@ -34,8 +35,21 @@ least, nothing but the fluid's own stresses acts between two bodies, as between 
 frictionless surfaces. Likewise at an obstacle, whose Brinkman faces would hold a body's
 rigid cells at rest. The collision model keeps bodies 4.75 cells apart and 2.75 from
 obstacles, so the rule acts only where it fails: tangent passes, and bodies it does not
-see in time or cannot stop. (Domain walls still hold a rigid cell next to them: a body
-locks to a wall within about a cell.) Then
+see in time or cannot stop.
+
+No cell along a domain wall (no-slip or free-slip) is rigid either. A rigid cell there could
+not turn with its body: its wall side carries no flux, so the rigid motion of its other three
+sides changes its volume, which incompressibility forbids, and a disc on the floor would stop
+spinning within a few steps (whatever the wall's shear on it). Such a cell is fluid, and it
+holds the fluid alone, at the density of the fluid that shares it,
+
+    ρ_c = [(C + χ) ρ_w + (1 − C − Σφ_k − χ) ρ_a] / (1 − Σφ_k)        along a wall where Σφ_k > 0,
+
+(ρ_a in a cell all solid): were the body's mass there, up to nine tenths of a cell's of a
+body resting on the wall, it would be dense fluid outside the body's rigid motion, pumped
+along the wall by the staircase above it as the body turns, and taking its spin
+(docs/measurements.md, "Rolling at walls"). The collision drives leave these cells out
+likewise (:mod:`blockwave.bodies.collision.face_forces`). Then
 
     μ_c = Σ φ_k μ_k / Σ φ_k                                       in rigid cells,
     μ_c = [(C + χ) μ_w + (1 − C − Σφ_k − χ) μ_a] / (1 − Σφ_k)        elsewhere (its fluid),
@@ -72,6 +86,7 @@ from .grid import Grid
 
 HELD_FRACTION = 0.5  # a body holds a cell (or a face) of which it has at least this fraction
 NO_WALLS = (False, False, False, False)  # left, right, bottom, top
+ALL_SOLID = 1.0 - 1e-9  # a cell whose solid fraction is at least this has no fluid (to round-off)
 
 
 @dataclass(frozen=True)
@@ -98,17 +113,20 @@ class Materials:
 def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=None, walls=NO_WALLS) -> Materials:
     """Mix air, water (and the solids of ``solid``, a bodies.solids.SolidField) by
     volume fraction and stagger them; ``walls`` (left, right, bottom, top) says which sides
-    are walls, along which no cell is rigid."""
+    are walls, along which no cell is rigid nor holds a body's mass."""
     if solid is None:
         rho_c = _blend(water_fraction, air.density, water.density)
         mu_c = _blend(water_fraction, air.viscosity, water.viscosity)
         rigid = np.zeros(water_fraction.shape, dtype=np.bool_)
         moving = rigid
     else:
-        rho_c = _blend_solid(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
+        sides = np.asarray(walls, dtype=np.bool_)
+        rho_c = _blend_solid(
+            water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density, sides
+        )
         rigid = _rigid_cells(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
         if solid.owner is not None and rigid.any():  # without rigid cells, none to part
-            rigid = _bodies_apart(rigid, solid.owner, solid.obstacle, np.asarray(walls, dtype=np.bool_))
+            rigid = _bodies_apart(rigid, solid.owner, solid.obstacle, sides)
         mu_c = _rigid_or_fluid_viscosity(
             water_fraction, solid.bodies, solid.obstacle, solid.mu_sum, rigid, air.viscosity, water.viscosity
         )
@@ -155,13 +173,24 @@ def _blend(fraction, value_outside, value_inside):
 
 
 @njit(cache=True)
-def _blend_solid(water, bodies, obstacle, body_sum, air_value, water_value):
+def along_wall(i, j, nx, ny, walls):
+    """Whether cell (i, j) of an (nx, ny) grid lies along one of the ``walls`` (left, right,
+    bottom, top)."""
+    return (walls[0] and i == 0) or (walls[1] and i == nx - 1) or (walls[2] and j == 0) or (walls[3] and j == ny - 1)
+
+
+@njit(cache=True)
+def _blend_solid(water, bodies, obstacle, body_sum, air_value, water_value, walls):
     out = np.empty_like(water)
     nx, ny = water.shape
     for i in range(nx):
         for j in range(ny):
             air = max(1.0 - water[i, j] - bodies[i, j] - obstacle[i, j], 0.0)
-            out[i, j] = (water[i, j] + obstacle[i, j]) * water_value + body_sum[i, j] + air * air_value
+            if bodies[i, j] > 0.0 and along_wall(i, j, nx, ny, walls):  # the fluid alone (module docstring)
+                fluid = (water[i, j] + obstacle[i, j]) * water_value + air * air_value
+                out[i, j] = fluid / (1.0 - bodies[i, j]) if bodies[i, j] < ALL_SOLID else air_value
+            else:
+                out[i, j] = (water[i, j] + obstacle[i, j]) * water_value + body_sum[i, j] + air * air_value
     return out
 
 
@@ -220,13 +249,11 @@ def _bodies_apart(rigid, owner, obstacle, walls):
         for j in range(ny):
             if not rigid[i, j]:
                 continue
-            along_wall = (walls[0] and i == 0) or (walls[1] and i == nx - 1)
-            along_wall = along_wall or (walls[2] and j == 0) or (walls[3] and j == ny - 1)
             for a in range(max(i - 1, 0), min(i + 2, nx)):
                 for b in range(max(j - 1, 0), min(j + 2, ny)):
                     if obstacle[a, b] > 0.0 or (rigid[a, b] and owner[a, b] != owner[i, j]):
                         out[i, j] = False
-            if along_wall:
+            if along_wall(i, j, nx, ny, walls):
                 out[i, j] = False
     return out
 
@@ -239,7 +266,7 @@ def _rigid_or_fluid_viscosity(water, bodies, obstacle, body_sum, rigid, air_mu, 
         for j in range(ny):
             if rigid[i, j]:
                 out[i, j] = body_sum[i, j] / bodies[i, j]
-            elif bodies[i, j] < 1.0 - 1e-9:
+            elif bodies[i, j] < ALL_SOLID:
                 wet = water[i, j] + obstacle[i, j]
                 air = max(1.0 - wet - bodies[i, j], 0.0)
                 out[i, j] = (wet * water_mu + air * air_mu) / (1.0 - bodies[i, j])

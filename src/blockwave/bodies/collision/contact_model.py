@@ -264,7 +264,7 @@ class ContactModel:
                 self.accel = free_acceleration(self.gravity, fluid_density, self.density, self.ensemble.held)
             self._detect(solid, dt, t)
         linear, angular = self.forcing.force(state.V + self.accel * dt, state.omega, dt)
-        return face_forces(self.grid, solid.footprints, state.X, linear, angular)
+        return face_forces(self.grid, solid.footprints, state.X, linear, angular, self.box.walls)
 
     def after_step(self, dt: float, t: float) -> None:
         """Count the step for the active drives and end those that are done, with the

@@ -15,9 +15,12 @@ face shares its cells' y, a v face their x), the face forces sum to exactly
 ``sum phi_k f dV``: the force ``m_k (V_target - V*) / dt`` (the exact fractions sum to the
 body's area to round-off) and the torque ``beta_k sum phi_k |r|^2 dV`` about ``X_k``
 (``I_k (omega_target - omega*) / dt`` to O(h²): the cells' lever arms are their centres').
-The velocity on a wall's faces is prescribed, so the half a cell along a wall puts there
-does nothing: the wall bears it, as it bears that half of the cell's weight (the wall face's
-share of ``rho g``), and a body resting on a wall is held without drift.
+A body's cells along a wall hold no part of it in the flow (they hold the fluid alone,
+:mod:`blockwave.materials`), so they get no face force: the drive there would push that
+fluid, not the body. The wall bears the contact's share of those cells, as it bears their
+weight. What the forces integrate to (``body_force``, ``body_torque``) is still summed over
+all the body's cells, ``m_k (V_target - V*) / dt``: the change the contact asks of the whole
+body, which its momentum balance (:mod:`blockwave.bodies.loads`) takes out with the whole mass.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import numpy as np
 from numba import njit
 
 from blockwave.grid import Grid
+from blockwave.materials import NO_WALLS, along_wall
 
 
 class DriveForces(NamedTuple):
@@ -42,9 +46,11 @@ class DriveForces(NamedTuple):
 
 
 @njit(cache=True)
-def _spread_body(fu, fv, values, i0, j0, dx, dy, cx, cy, bx, by, beta):
+def _spread_body(fu, fv, values, i0, j0, dx, dy, cx, cy, bx, by, beta, walls):
     """Add ``phi (b + beta e_z x r)`` of one body's cells to the faces, half to each of a
-    cell's two faces per component; returns the force and torque added (cells' sums times dV)."""
+    cell's two faces per component, but for the cells along ``walls``; returns the force and
+    torque of all its cells (their sums times dV)."""
+    nx, ny = fv.shape[0], fu.shape[1]
     ni, nj = values.shape
     dv = dx * dy
     total = np.zeros(3)
@@ -60,20 +66,23 @@ def _spread_body(fu, fv, values, i0, j0, dx, dy, cx, cy, bx, by, beta):
             # x and y in one pass (no kernel per axis): the torque needs both of a cell's components
             gx = w * (bx - beta * ry)
             gy = w * (by + beta * rx)
-            fu[i, j] += 0.5 * gx
-            fu[i + 1, j] += 0.5 * gx
-            fv[i, j] += 0.5 * gy
-            fv[i, j + 1] += 0.5 * gy
+            if not along_wall(i, j, nx, ny, walls):
+                fu[i, j] += 0.5 * gx
+                fu[i + 1, j] += 0.5 * gx
+                fv[i, j] += 0.5 * gy
+                fv[i, j + 1] += 0.5 * gy
             total[0] += gx * dv
             total[1] += gy * dv
             total[2] += (rx * gy - ry * gx) * dv
     return total
 
 
-def face_forces(grid: Grid, footprints, centres, linear, angular) -> DriveForces:
+def face_forces(grid: Grid, footprints, centres, linear, angular, walls=NO_WALLS) -> DriveForces:
     """The face force densities of bodies with force densities ``linear`` (n, 2) and
-    ``angular`` (n,) per unit solid volume (module docstring), and what they integrate to
-    per body: force (n, 2) and torque about the centres (n,)."""
+    ``angular`` (n,) per unit solid volume (module docstring), none in the cells along
+    ``walls`` (left, right, bottom, top), and what they integrate to per body: force (n, 2)
+    and torque about the centres (n,)."""
+    sides = np.asarray(walls, dtype=np.bool_)
     fu = np.zeros((grid.nx + 1, grid.ny))
     fv = np.zeros((grid.nx, grid.ny + 1))
     n = len(footprints)
@@ -94,6 +103,7 @@ def face_forces(grid: Grid, footprints, centres, linear, angular) -> DriveForces
             float(linear[k, 0]),
             float(linear[k, 1]),
             float(angular[k]),
+            sides,
         )
         force[k], torque[k] = total[:2], total[2]
     return DriveForces(fu, fv, force, torque)
