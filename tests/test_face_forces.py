@@ -37,3 +37,22 @@ def test_spin_drive_integrates_to_the_discrete_inertia():
     assert np.abs(force[0]).max() < 1e-9 * abs(torque[0]) / R  # a pure couple
     inertia = ensemble.state.inertia[0] / ensemble.density[0]
     assert torque[0] == pytest.approx(beta[0] * inertia, rel=2 * (H / R) ** 2)  # O(h²) lever arms
+
+
+def test_cells_along_a_wall_get_no_drive_and_the_loads_are_the_whole_bodys():
+    """A disc 0.05 cells above the floor: the drive puts nothing on the faces of its bottom-row
+    cells (they hold the air alone, blockwave.materials), the faces carry the drive of its
+    other cells, and the load returned is the whole body's, b times its fractions' area (the
+    exact fractions sum to πR² to round-off: 1e-10 as above)."""
+    case = Case.load(TWO_DISCS[0], [*TWO_DISCS[1], "body.0.center=[0.3,0.1005]"])
+    ensemble = Ensemble(case, case.grid(), case.fluid_air.viscosity, DT)
+    solid = ensemble.rasterise()
+    grid = case.grid()
+    fp = solid.footprints[0]
+    assert fp.j0 == 0 and fp.values[:, 0].max() > 0.5
+    b = np.array([[0.0, 1.0e4], [0.0, 0.0]])
+    fu, fv, force, _ = face_forces(grid, solid.footprints, ensemble.state.X, b, np.zeros(2), (True,) * 4)
+    assert not fu[:, 0].any() and not fv[:, 0].any()
+    inner = fp.values[:, 1:].sum() * grid.cell_area
+    assert np.sum(fv) * grid.cell_area == pytest.approx(b[0, 1] * inner, rel=1e-10)
+    assert force[0, 1] == pytest.approx(b[0, 1] * np.pi * R**2, rel=1e-10)

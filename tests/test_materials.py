@@ -1,6 +1,7 @@
 """Mixing rules: volume-weighted blends and their staggered means."""
 
 import numpy as np
+import pytest
 
 from blockwave.case import Case
 from blockwave.grid import Grid
@@ -117,6 +118,65 @@ def test_no_cell_along_a_wall_is_rigid():
     alone = np.roll(far, -5, axis=1)
     alone[:, 0] = False
     np.testing.assert_array_equal(rigid, alone)
+
+
+def test_a_body_holds_no_mass_along_a_wall():
+    """The dense disc 0.3 cells above the no-slip floor: its cells of the bottom row hold the
+    air alone (they are fluid, and the body's mass there would be dense fluid outside its rigid
+    motion); every other cell holds the volume blend φ ρ_s + (1 − φ) ρ_a. Both are a few
+    floating-point operations on the same numbers: 1e-14 is round-off's bound."""
+    sim = Simulation(Case.from_text(DENSE_DISC.format(x=0.5, y=0.1 + 0.3 * 0.02, other="")), quiet=True)
+    rho, phi, air = sim.current_materials.rho_c, sim.solid.bodies, sim.air.density
+    assert phi[:, 0].max() > 0.5
+    np.testing.assert_allclose(rho[:, 0], air, rtol=1e-14)
+    np.testing.assert_allclose(rho[:, 1:], (phi * 2500.0 + (1.0 - phi) * air)[:, 1:], rtol=1e-14)
+
+
+SPINNING_ON_THE_FLOOR = """
+name = "spinning-disc-on-the-floor"
+[domain]
+size = [1.0, 0.3]
+cells = [100, 30]
+[physics]
+gravity = [0.0, -9.81]
+[time]
+end = 0.1
+dt_max = 0.002
+[solver]
+scheme = "{scheme}"
+[collision]
+restitution = 0.0
+friction = 0.0
+[[body]]
+shape = "disc"
+radius = 0.05
+center = [0.5, 0.0505]
+spin = 15.0
+density = 2500.0
+[output]
+fields = false
+"""
+
+
+@pytest.mark.parametrize("scheme", ["projection", "augmented-lagrangian"])
+def test_a_frictionless_disc_resting_on_the_floor_keeps_its_spin(scheme):
+    """A disc at 15 rad/s resting on the floor (0.05 cells off it, 5 cells per radius) with no
+    friction: nothing but the air's viscous torque, 4 π μ_a R² ω, a relative rate of 2e-5 /s,
+    acts on its spin. From the first step (whose rigid fit of the staircase takes 3.6e-4 of the
+    case's spin, 2.3e-4 far from walls: the discrete inertia, once) to 0.1 s it may lose 1e-4
+    of it (a rate of 1e-3 /s, five times the 1.9e-4 /s the staircase rim takes from a disc far
+    from walls; measured 4.2e-5 and 3.6e-5 of it); with the body's mass in the bottom row it
+    lost 2e-2. It stays at rest: its centre moves less than 0.01 cell (measured 9e-4 cell; with
+    the body's mass in the bottom row it sank 0.022 cell)."""
+    sim = Simulation(Case.from_text(SPINNING_ON_THE_FLOOR.format(scheme=scheme)), quiet=True)
+    state = sim.ensemble.state
+    start = state.X[0].copy()
+    sim.advance(sim.next_dt())
+    first = state.omega[0]
+    while sim.state.t < sim.case.time.end - 1e-12:
+        sim.advance(sim.next_dt())
+    assert state.omega[0] == pytest.approx(first, rel=1e-4)
+    assert np.abs(state.X[0] - start).max() < 0.01 * 0.01
 
 
 def test_corner_viscosity_of_four_fluid_cells_is_the_rule_at_every_corner():

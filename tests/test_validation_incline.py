@@ -35,3 +35,17 @@ def test_a_box_above_its_friction_angle_slides_at_coulombs_rate_in_the_full_solv
     it, the rest the drive's one-step lag)."""
     result = run_one("box", degrees, mu, 0.4)
     assert abs(result["error"]) <= TOLERANCE
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("degrees", "mu"), [(20.0, 0.5), (60.0, 0.3)])
+def test_a_disc_rolls_below_three_times_its_friction_angle_and_slips_above_it(degrees, mu):
+    """At the validation's 100 cells per metre (5 per radius) over 0.4 s: rolling (20°, μ 0.5)
+    at 2/3 g sin θ with α = a / R, slipping (60°, μ 0.3) at g (sin θ − μ cos θ) with
+    α = 2 μ g cos θ / R, each within the issue's 2 % (measured: a −0.49 %, α −0.40 % rolling;
+    a −1.05 %, α −0.82 % slipping). The disc's cells along the floor hold no part of it
+    (blockwave.materials); with its mass there the staircase pumped it along the floor and
+    took its spin: −4.1 % rolling, α +17 % slipping."""
+    result = run_one("disc", degrees, mu, 0.4)
+    assert abs(result["error"]) <= TOLERANCE
+    assert result["alpha"] == pytest.approx(result["alpha_ref"], rel=TOLERANCE)
