@@ -8,9 +8,8 @@ Hirt & Nichols 1981) mixes the phase properties linearly by volume:
     ρ_c = C ρ_w + Σ φ_k ρ_k + χ ρ_w + (1 − C − Σφ_k − χ) ρ_a,
 
 so a body's mass is exact whatever its position on the grid, except along a wall (below).
-An obstacle carries
-water's properties: the Brinkman term, not its viscosity, holds it at rest, and
-water's density keeps the matrix scaled as in the fluid.
+An obstacle carries water's properties: the Brinkman term, not its viscosity, holds it at
+rest, and water's density keeps the matrix scaled as in the fluid.
 
 Viscosity is not mixed linearly where a body is: with a penalty viscosity μ_k ~ 1e6–1e10
 μ_w, a cell the body only clips (φ = 1 %) would get 1e4–1e8 μ_w and move rigidly with
@@ -49,7 +48,8 @@ holds the fluid alone, at the density of the fluid that shares it,
 body resting on the wall, it would be dense fluid outside the body's rigid motion, pumped
 along the wall by the staircase above it as the body turns, and taking its spin
 (docs/measurements.md, "Rolling at walls"). The collision drives leave these cells out
-likewise (:mod:`blockwave.bodies.collision.face_forces`). Then
+likewise (:mod:`blockwave.bodies.collision.face_forces`): gravity and the drives move the
+body's part above them at the accelerations its contacts ask of the whole body. Then
 
     μ_c = Σ φ_k μ_k / Σ φ_k                                       in rigid cells,
     μ_c = [(C + χ) μ_w + (1 − C − Σφ_k − χ) μ_a] / (1 − Σφ_k)        elsewhere (its fluid),
