@@ -132,6 +132,15 @@ def test_a_body_holds_no_mass_along_a_wall():
     np.testing.assert_allclose(rho[:, 1:], (phi * 2500.0 + (1.0 - phi) * air)[:, 1:], rtol=1e-14)
 
 
+def test_a_held_body_keeps_its_mass_along_a_wall():
+    """The same disc held in place: it does not move, so nothing pumps its bottom row, and its
+    load is its whole weight: every cell holds the volume blend (round-off as above)."""
+    text = DENSE_DISC.format(x=0.5, y=0.1 + 0.3 * 0.02, other='motion = "held"')
+    sim = Simulation(Case.from_text(text), quiet=True)
+    rho, phi, air = sim.current_materials.rho_c, sim.solid.bodies, sim.air.density
+    np.testing.assert_allclose(rho, phi * 2500.0 + (1.0 - phi) * air, rtol=1e-14)
+
+
 SPINNING_ON_THE_FLOOR = """
 name = "spinning-disc-on-the-floor"
 [domain]

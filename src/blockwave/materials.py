@@ -44,7 +44,8 @@ holds the fluid alone, at the density of the fluid that shares it,
 
     ρ_c = [(C + χ) ρ_w + (1 − C − Σφ_k − χ) ρ_a] / (1 − Σφ_k)        along a wall where Σφ_k > 0,
 
-(ρ_a in a cell all solid): were the body's mass there, up to nine tenths of a cell's of a
+(ρ_a in a cell all solid), unless a held body owns it (it does not move, and its load is
+that of its whole mass). Were a moving body's mass there, up to nine tenths of a cell's of a
 body resting on the wall, it would be dense fluid outside the body's rigid motion, pumped
 along the wall by the staircase above it as the body turns, and taking its spin
 (docs/measurements.md, "Rolling at walls"). The collision drives leave these cells out
@@ -120,9 +121,9 @@ def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=
         rigid = np.zeros(water_fraction.shape, dtype=np.bool_)
         moving = rigid
     else:
-        sides = np.asarray(walls, dtype=np.bool_)
+        sides, held = np.asarray(walls, dtype=np.bool_), _held_cells(solid)
         rho_c = _blend_solid(
-            water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density, sides
+            water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density, sides, held
         )
         rigid = _rigid_cells(water_fraction, solid.bodies, solid.obstacle, solid.rho_sum, air.density, water.density)
         if solid.owner is not None and rigid.any():  # without rigid cells, none to part
@@ -130,7 +131,7 @@ def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=
         mu_c = _rigid_or_fluid_viscosity(
             water_fraction, solid.bodies, solid.obstacle, solid.mu_sum, rigid, air.viscosity, water.viscosity
         )
-        moving = _without_held(rigid, solid)
+        moving = rigid & ~held
     return Materials(
         rho_c=rho_c,
         mu_c=mu_c,
@@ -142,12 +143,11 @@ def mix(grid: Grid, water_fraction: np.ndarray, air: Phase, water: Phase, solid=
     )
 
 
-def _without_held(rigid: np.ndarray, solid) -> np.ndarray:
-    """The rigid cells less those owned by a held body."""
+def _held_cells(solid) -> np.ndarray:
+    """The cells (nx, ny) owned by a held body (``SolidField.owner``)."""
     if solid.held is None or not solid.held.any() or solid.owner is None:
-        return rigid
-    held_cell = np.concatenate(([False], solid.held))[solid.owner]
-    return rigid & ~held_cell
+        return np.zeros(solid.bodies.shape, dtype=np.bool_)
+    return np.concatenate(([False], solid.held))[solid.owner]
 
 
 def rigid_faces(rigid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -180,13 +180,13 @@ def along_wall(i, j, nx, ny, walls):
 
 
 @njit(cache=True)
-def _blend_solid(water, bodies, obstacle, body_sum, air_value, water_value, walls):
+def _blend_solid(water, bodies, obstacle, body_sum, air_value, water_value, walls, held):
     out = np.empty_like(water)
     nx, ny = water.shape
     for i in range(nx):
         for j in range(ny):
             air = max(1.0 - water[i, j] - bodies[i, j] - obstacle[i, j], 0.0)
-            if bodies[i, j] > 0.0 and along_wall(i, j, nx, ny, walls):  # the fluid alone (module docstring)
+            if bodies[i, j] > 0.0 and not held[i, j] and along_wall(i, j, nx, ny, walls):  # module docstring
                 fluid = (water[i, j] + obstacle[i, j]) * water_value + air * air_value
                 out[i, j] = fluid / (1.0 - bodies[i, j]) if bodies[i, j] < ALL_SOLID else air_value
             else:
