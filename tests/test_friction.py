@@ -146,3 +146,31 @@ def test_resting_points_leave_nothing_approaching_and_stay_in_the_cone():
     # sliding: the kinetic impulse mu_k m v_n slows it, no spin is made by a centred face
     assert V[0, 0] == pytest.approx(0.3 - 0.4 * 0.01, abs=1e-12)
     assert omega[0] == pytest.approx(0.0, abs=1e-10)
+
+
+def test_an_over_determined_stack_is_held_at_rest():
+    """Box 3 lies across boxes 1 and 2 on the floor: four points for its three freedoms, so its
+    normal impulses are not unique and only the velocities are. A step's gravity kick g dt is taken
+    out of every body, the floor's impulses carry the whole stack's weight, and every point stays
+    inside its friction cone. Velocities to 1e-10 of the kick: they are sums of hundreds of sweeps'
+    impulse increments of the kick's size, each exact to round-off (1.3e-14 m/s measured, 1.4e-12
+    of the kick), and the sweeps stop once a sweep changes them by 1e-12 of the speed scale."""
+    table = SolidTable.build([BOX, BOX, BOX])
+    centres = [[1.0, 0.05], [1.2, 0.05], [1.1, 0.15]]
+    bodies = RigidBodies.from_shapes([BOX, BOX, BOX], centres, 2600.0, angles=[0.0, 0.0, 0.0])
+    kick = 9.81 * 1e-3
+    bodies.V[:] = [[0.0, -kick]] * 3
+    pairs = [[1, -3], [2, -3], [1, 3], [2, 3]]
+    contacts = outline_contacts(bodies, table, pairs, FLOOR, friction=[[0.5, 0.5]] * 3, gap_tol=1e-12)
+    assert len(contacts) == 8
+    warm = (np.zeros(8), np.zeros(8))
+    V, omega, impacts = resolve_point_contacts(
+        bodies.mass, bodies.inertia, bodies.V, bodies.omega, contacts, 0.02, warm=warm
+    )
+    assert impacts == []
+    assert np.abs(V).max() <= 1e-10 * kick
+    assert np.abs(omega).max() * 0.1 <= 1e-10 * kick  # a rim speed, 0.1 m from the centre
+    jn, jt = warm
+    on_floor = contacts.b < 0
+    assert jn[on_floor].sum() == pytest.approx(bodies.mass.sum() * kick, rel=1e-12)
+    assert np.all(np.abs(jt) <= 0.5 * jn + 1e-15)

@@ -31,10 +31,15 @@ Solver: projected Gauss-Seidel on the accumulated impulses (sequential impulses,
 "Iterative dynamics with temporal coherence", GDC 2005; the nonsmooth contact dynamics of
 M. Jean, J.-J. Moreau): per point, ``J_n <- max(J_n - (v_n - v_target)/K_nn, 0)``, then the
 impulse that stops the slip ``J_t - v_t/K_tt``, kept if within ``μ_s J_n``, else
-``±μ_k J_n``; sweeps until no impulse changes by more than ``REL_TOL`` of the impulse scale.
-The frictional problem is not a positive-definite LCP, so a pivoting method has no
-finiteness guarantee; Gauss-Seidel converges on it and its fixed point is the complementarity
-solution. Without friction and torque (discs) the exact LCP of :mod:`.impulses` is used.
+``±μ_k J_n``; sweeps until no body's velocity (``V``, and ``ω`` times the arm of its farthest
+point) changes over a sweep by more than ``REL_TOL`` of the speed scale. The velocities are the
+solution: where a pile has more contact points than its bodies have freedoms, the impulses that
+give them are not unique, and Gauss-Seidel drifts along that null space by round-off-sized
+steps long after the velocities have converged (a 15-block slide with 70 points: velocities to
+1e-10 in 1000 sweeps, impulses still moving by 1e-11 a sweep after 20 000). The frictional
+problem is not a positive-definite LCP, so a pivoting method has no finiteness guarantee;
+Gauss-Seidel converges on it and its fixed point is the complementarity solution. Without
+friction and torque (discs) the exact LCP of :mod:`.impulses` is used.
 
 Sequence (as :func:`~blockwave.bodies.collision.impulses.resolve_contacts`): impacts one
 pair at a time, the pair of the fastest approaching point first, all the pair's points
@@ -60,7 +65,7 @@ __all__ = ["PointImpact", "point_speeds", "solve_points", "resolve_point_contact
 # Relative tolerance of the sweeps and of "approaching": far above round-off (1e-16), far
 # below any physical velocity change of interest.
 REL_TOL = 1e-12
-MAX_SWEEPS = 20_000  # a stack of tens of bodies converges to REL_TOL in a few thousand
+MAX_SWEEPS = 20_000  # a 15-block slide (70 points) converges to REL_TOL in 300-1000 sweeps
 RESTITUTION_HALVINGS = 30  # e / 2**30 ~ 1e-9: then e = 0, which dissipates
 
 
@@ -141,13 +146,13 @@ def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, o
     V, omega, jn, jt in place and returns the sweeps taken."""
     knn = _diagonal(ia, ib, (arm_a, arm_b), 0, inv_m, inv_i)
     ktt = _diagonal(ia, ib, (arm_a, arm_b), 1, inv_m, inv_i)
+    reach = _reach(ia, ib, arm_a, arm_b, V.shape[0])
     for sweep in range(max_sweeps):
-        change = 0.0
+        V_before, omega_before = V.copy(), omega.copy()
         for c in range(ia.shape[0]):
             vn, _ = _relative(c, ia, ib, normal, arm_a, arm_b, V, omega)
             new = max(jn[c] - (vn - target[c]) / knn[c], 0.0)
             _apply(c, new - jn[c], 0.0, ia, ib, normal, arm_a, arm_b, inv_m, inv_i, V, omega)
-            change = max(change, abs(new - jn[c]))
             jn[c] = new
             if mu_s[c] == 0.0 and mu_k[c] == 0.0:
                 continue
@@ -155,11 +160,30 @@ def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, o
             need = jt[c] - vt / ktt[c]
             new = need if abs(need) <= mu_s[c] * jn[c] else math.copysign(mu_k[c] * jn[c], need)
             _apply(c, 0.0, new - jt[c], ia, ib, normal, arm_a, arm_b, inv_m, inv_i, V, omega)
-            change = max(change, abs(new - jt[c]))
             jt[c] = new
-        if change <= tol:
+        if _velocity_change(V, omega, V_before, omega_before, reach) <= tol:
             return sweep + 1
     return max_sweeps
+
+
+@njit(cache=True)
+def _reach(ia, ib, arm_a, arm_b, n):
+    """Per body, the largest arm of its contact points: the lever that turns a spin into a speed."""
+    out = np.zeros(n)
+    for c in range(ia.shape[0]):
+        out[ia[c]] = max(out[ia[c]], math.hypot(arm_a[c, 0], arm_a[c, 1]))
+        if ib[c] >= 0:
+            out[ib[c]] = max(out[ib[c]], math.hypot(arm_b[c, 0], arm_b[c, 1]))
+    return out
+
+
+@njit(cache=True)
+def _velocity_change(V, omega, V_before, omega_before, reach):
+    change = 0.0
+    for b in range(V.shape[0]):
+        change = max(change, abs(V[b, 0] - V_before[b, 0]), abs(V[b, 1] - V_before[b, 1]))
+        change = max(change, abs(omega[b] - omega_before[b]) * reach[b])
+    return change
 
 
 def _inverse(values: np.ndarray) -> np.ndarray:
@@ -189,8 +213,10 @@ def solve_points(
     args += (np.ascontiguousarray(contacts.arm_b),)
     for c in np.nonzero((jn != 0.0) | (jt != 0.0))[0]:
         _apply(c, jn[c], jt[c], *args, inv_m, inv_i, V, omega)
-    scale = max(float(np.abs(V).max(initial=0.0)), float(np.abs(target).max(initial=0.0)), np.finfo(float).tiny)
-    tol = REL_TOL * scale * float(mass.max())
+    arms = max(np.hypot(*arm.T).max(initial=0.0) for arm in (contacts.arm_a, contacts.arm_b))  # |r| of the points
+    spin = float(np.abs(omega).max(initial=0.0)) * float(arms)
+    scale = max(float(np.abs(V).max(initial=0.0)), float(np.abs(target).max(initial=0.0)), spin, np.finfo(float).tiny)
+    tol = REL_TOL * scale
     target = np.ascontiguousarray(target, dtype=np.float64)
     mu_s, mu_k = np.ascontiguousarray(contacts.static_friction), np.ascontiguousarray(contacts.kinetic_friction)
     _sweeps(*args, target, mu_s, mu_k, inv_m, inv_i, V, omega, jn, jt, tol, MAX_SWEEPS)
