@@ -32,11 +32,14 @@ Solver: projected Gauss-Seidel on the accumulated impulses (sequential impulses,
 M. Jean, J.-J. Moreau): per point, ``J_n <- max(J_n - (v_n - v_target)/K_nn, 0)``, then the
 impulse that stops the slip ``J_t - v_t/K_tt``, kept if within ``μ_s J_n``, else
 ``±μ_k J_n``; sweeps until no body's velocity (``V``, and ``ω`` times the arm of its farthest
-point) changes over a sweep by more than ``REL_TOL`` of the speed scale. The velocities are the
+point) changes over a sweep by more than ``SWEEP_TOL`` of the speed scale. The velocities are the
 solution: where a pile has more contact points than its bodies have freedoms, the impulses that
 give them are not unique, and Gauss-Seidel drifts along that null space by round-off-sized
 steps long after the velocities have converged (a 15-block slide with 70 points: velocities to
-1e-10 in 1000 sweeps, impulses still moving by 1e-11 a sweep after 20 000). The frictional
+1e-10 in 1000 sweeps, impulses still moving by 1e-11 a sweep after 20 000). Where such a pile
+jams (a block squeezed between neighbours whose frictions nearly cancel) its normal impulses grow
+without bound and the velocities creep by 2e-12 of the speed scale a sweep: past
+``CREEP_SWEEPS`` sweeps a change below ``CREEP_TOL`` ends the sweeps too. The frictional
 problem is not a positive-definite LCP, so a pivoting method has no finiteness guarantee;
 Gauss-Seidel converges on it and its fixed point is the complementarity solution. Without
 friction and torque (discs) the exact LCP of :mod:`.impulses` is used.
@@ -62,10 +65,15 @@ from blockwave.bodies.collision.prediction import Contacts
 
 __all__ = ["PointImpact", "point_speeds", "solve_points", "resolve_point_contacts"]
 
-# Relative tolerance of the sweeps and of "approaching": far above round-off (1e-16), far
-# below any physical velocity change of interest.
+# Relative tolerances of "approaching" and of the energy an impact may not create: far above
+# round-off (1e-16), far below any physical velocity change of interest.
 REL_TOL = 1e-12
-MAX_SWEEPS = 20_000  # a 15-block slide (70 points) converges to REL_TOL in 300-1000 sweeps
+# The sweeps end once one changes no velocity by SWEEP_TOL of the speed scale, or, past
+# CREEP_SWEEPS, by CREEP_TOL (a jammed pile's creep, 2e-12, stays above SWEEP_TOL; a stack of five
+# boxes solved from rest needs 4000-5000 sweeps to reach SWEEP_TOL and rests to 1e-13 m over 2 s).
+SWEEP_TOL = 1e-13
+CREEP_TOL, CREEP_SWEEPS = 1e-11, 2000
+MAX_SWEEPS = 20_000
 RESTITUTION_HALVINGS = 30  # e / 2**30 ~ 1e-9: then e = 0, which dissipates
 
 
@@ -141,7 +149,7 @@ def _diagonal(ia, ib, arm, column, inv_m, inv_i):
 
 
 @njit(cache=True)
-def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, omega, jn, jt, tol, max_sweeps):
+def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, omega, jn, jt, tols, max_sweeps):
     """Projected Gauss-Seidel (module docstring) from the impulses jn, jt already applied; updates
     V, omega, jn, jt in place and returns the sweeps taken."""
     knn = _diagonal(ia, ib, (arm_a, arm_b), 0, inv_m, inv_i)
@@ -161,7 +169,8 @@ def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, o
             new = need if abs(need) <= mu_s[c] * jn[c] else math.copysign(mu_k[c] * jn[c], need)
             _apply(c, 0.0, new - jt[c], ia, ib, normal, arm_a, arm_b, inv_m, inv_i, V, omega)
             jt[c] = new
-        if _velocity_change(V, omega, V_before, omega_before, reach) <= tol:
+        change = _velocity_change(V, omega, V_before, omega_before, reach)
+        if change <= tols[0] or (sweep >= CREEP_SWEEPS and change <= tols[1]):
             return sweep + 1
     return max_sweeps
 
@@ -216,10 +225,10 @@ def solve_points(
     arms = max(np.hypot(*arm.T).max(initial=0.0) for arm in (contacts.arm_a, contacts.arm_b))  # |r| of the points
     spin = float(np.abs(omega).max(initial=0.0)) * float(arms)
     scale = max(float(np.abs(V).max(initial=0.0)), float(np.abs(target).max(initial=0.0)), spin, np.finfo(float).tiny)
-    tol = REL_TOL * scale
+    tols = (SWEEP_TOL * scale, CREEP_TOL * scale)
     target = np.ascontiguousarray(target, dtype=np.float64)
     mu_s, mu_k = np.ascontiguousarray(contacts.static_friction), np.ascontiguousarray(contacts.kinetic_friction)
-    _sweeps(*args, target, mu_s, mu_k, inv_m, inv_i, V, omega, jn, jt, tol, MAX_SWEEPS)
+    _sweeps(*args, target, mu_s, mu_k, inv_m, inv_i, V, omega, jn, jt, tols, MAX_SWEEPS)
     return V, omega, jn, jt
 
 
