@@ -174,9 +174,8 @@ def test_a_frictionless_disc_resting_on_the_floor_keeps_its_spin(scheme):
     acts on its spin. From the first step (whose rigid fit of the staircase takes 3.6e-4 of the
     case's spin, 2.3e-4 far from walls: the discrete inertia, once) to 0.1 s it may lose 1e-4
     of it (a rate of 1e-3 /s, five times the 1.9e-4 /s the staircase rim takes from a disc far
-    from walls; measured 4.2e-5 and 3.6e-5 of it); with the body's mass in the bottom row it
-    lost 2e-2. It stays at rest: its centre moves less than 0.01 cell (measured 9e-4 cell; with
-    the body's mass in the bottom row it sank 0.022 cell)."""
+    from walls; measured 4.2e-5 and 3.6e-5 of it). It stays at rest: its centre moves less than
+    0.01 cell (measured 9e-4 cell)."""
     sim = Simulation(Case.from_text(SPINNING_ON_THE_FLOOR.format(scheme=scheme)), quiet=True)
     state = sim.ensemble.state
     start = state.X[0].copy()

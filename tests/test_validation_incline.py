@@ -44,8 +44,7 @@ def test_a_disc_rolls_below_three_times_its_friction_angle_and_slips_above_it(de
     at 2/3 g sin θ with α = a / R, slipping (60°, μ 0.3) at g (sin θ − μ cos θ) with
     α = 2 μ g cos θ / R, each within the issue's 2 % (measured: a −0.49 %, α −0.40 % rolling;
     a −1.05 %, α −0.82 % slipping). The disc's cells along the floor hold no part of it
-    (blockwave.materials); with its mass there the staircase pumped it along the floor and
-    took its spin: −4.1 % rolling, α +17 % slipping."""
+    (blockwave.materials), so the staircase above them does not pump its mass along the floor."""
     result = run_one("disc", degrees, mu, 0.4)
     assert abs(result["error"]) <= TOLERANCE
     assert result["alpha"] == pytest.approx(result["alpha_ref"], rel=TOLERANCE)
