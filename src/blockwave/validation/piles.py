@@ -15,7 +15,8 @@ same start. Measured at the end, on the final poses:
 * the solid fraction: the discs' area over the area of the convex hull of their outlines; the
   two paths' fractions must agree within 5 %;
 * the neighbours' gaps: for every disc, the surface-to-surface gap to each disc and wall it
-  rests on (gap below 1.5 cells); each must be at most one cell in the full solver;
+  rests on (gap below 1.5 cells); each must be at most one cell in the full solver (the table
+  names the pair of the largest: body ids from 1, walls -1 to -4, the slope 13);
 * none locked: the largest speed of a disc at the end (all at rest).
 
 ``blockwave validate piles [--cells-per-radius N] [--scene floor slope] [--friction μ] [--settle T]``
@@ -110,14 +111,16 @@ def solid_fraction(X: np.ndarray) -> float:
     return len(X) * np.pi * RADIUS**2 / ConvexHull(rim).volume
 
 
-def resting_gaps(model, bodies) -> np.ndarray:
-    """The outline gaps (m) of every pair and every disc and wall or obstacle, below 1.5 cells."""
+def resting_gaps(model, bodies) -> tuple[np.ndarray, np.ndarray]:
+    """The outline gaps (m) of every pair and every disc and wall or obstacle, below 1.5 cells,
+    and their pairs (k, 2) of ids (:mod:`blockwave.bodies.collision.partners`)."""
     from blockwave.bodies.collision.neighbours import candidate_pairs
     from blockwave.bodies.collision.outline import outline_gaps
 
     pairs = candidate_pairs(bodies.n, model.box, len(model.obstacles))
     gaps, _ = outline_gaps(bodies, model.table, pairs, model.box)
-    return gaps[gaps < 1.5 * max(model.grid.dx, model.grid.dy)]
+    near = gaps < 1.5 * max(model.grid.dx, model.grid.dy)
+    return gaps[near], pairs[near]
 
 
 def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: float = SETTLE_TIME) -> dict:
@@ -138,7 +141,8 @@ def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: 
     )
     rigid = start.copy()
     rigid.X, rigid.V = trajectory.X[-1], trajectory.V[-1]
-    gaps = resting_gaps(model, full)
+    gaps, pairs = resting_gaps(model, full)
+    widest = pairs[np.argmax(gaps)] if gaps.size else np.zeros(2, dtype=np.int64)
     result = {
         "scene": scene,
         "cells_per_radius": cells_per_radius,
@@ -146,8 +150,9 @@ def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: 
         "fraction_full": solid_fraction(full.X),
         "fraction_rigid": solid_fraction(rigid.X),
         "largest_gap_cells": float(gaps.max(initial=0.0) / cell),
+        "largest_gap_pair": f"{widest[0]}-{widest[1]}",
         "contacts": int(gaps.size),
-        "rigid_contacts": int(resting_gaps(model, rigid).size),
+        "rigid_contacts": int(resting_gaps(model, rigid)[0].size),
         "largest_speed": float(np.hypot(*full.V.T).max()),
         "deepest_overlap_cells": model.deepest_overlap / cell,
     }
@@ -166,13 +171,15 @@ def main(argv=None) -> int:
     started = time.perf_counter()
     results = [run_scene(scene, args.cells_per_radius, args.friction, args.settle) for scene in args.scene]
     print(
-        "| scene | cells/R | fraction full | rigid | ratio | largest gap (cells) | contacts full/rigid | speed | pass |"
+        "| scene | cells/R | fraction full | rigid | ratio | largest gap (cells) | its pair |"
+        " contacts full/rigid | speed | pass |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         print(
             f"| {r['scene']} | {r['cells_per_radius']} | {r['fraction_full']:.4f} | {r['fraction_rigid']:.4f} |"
-            f" {r['fraction_ratio']:.4f} | {r['largest_gap_cells']:.2f} | {r['contacts']}/{r['rigid_contacts']} |"
+            f" {r['fraction_ratio']:.4f} | {r['largest_gap_cells']:.2f} | {r['largest_gap_pair']} |"
+            f" {r['contacts']}/{r['rigid_contacts']} |"
             f" {r['largest_speed']:.2e} | {'yes' if r['pass'] else 'NO'} |"
         )
     passed = sum(r["pass"] for r in results)
