@@ -38,7 +38,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from blockwave.bodies.collision.friction import point_speeds
-from blockwave.bodies.collision.outline import PointContacts, SolidTable, outline_contacts
+from blockwave.bodies.collision.outline import PointContacts, SolidTable, outline_contacts, outline_gaps
 from blockwave.bodies.collision.partners import Box
 from blockwave.constants import BODY_CELL_FRACTION
 
@@ -133,11 +133,27 @@ class ActingGaps:
         resting = settling & (gap <= rest_gap + approach * horizon)
         return impact, resting
 
+    def held_speed(self, bodies, table: SolidTable, pairs: np.ndarray, box: Box, reach: float) -> np.ndarray:
+        """Per body (n,), the speed :meth:`acted` compares with the rest speed: ``|V| + |omega| r``,
+        0 for a body within its clearance at rest (plus ``reach``, m) of a partner of ``pairs``.
+        Such a body is held by what it rests on along their normal whatever its speed (a disc
+        rolling down a slope), so a body falling onto it closes under the faller's own
+        acceleration, not their relative one (0 for two bodies that gravity alone accelerates)."""
+        gap, _ = outline_gaps(bodies, table, pairs, box)
+        _, rest_gap = self.of_pairs(pairs[:, 1], bodies.n)
+        touching = pairs[gap <= rest_gap + reach]
+        partner = touching[:, 1]
+        speed = np.hypot(bodies.V[:, 0], bodies.V[:, 1]) + np.abs(bodies.omega) * bodies.radius
+        speed[touching[:, 0] - 1] = 0.0
+        speed[partner[(partner >= 1) & (partner <= bodies.n)] - 1] = 0.0
+        return speed
+
     @staticmethod
     def closing_acceleration(points: PointContacts, accel, speed, n: int, rest_speed: float) -> np.ndarray:
         """``a_N`` per point: a body's acceleration along the normal against a wall or an
         obstacle; for two bodies their relative one, or the larger of the two where one of them is
-        at rest (slower than the rest speed: held by what it rests on, as in a stack)."""
+        held by what it rests on, as in a stack (``speed`` at most the rest speed: at rest, or
+        resting on a partner, :meth:`held_speed`)."""
         a_n = np.abs(np.sum(accel[points.a - 1] * points.normal, axis=1))
         body = np.flatnonzero((points.b >= 1) & (points.b <= n))
         if body.size:

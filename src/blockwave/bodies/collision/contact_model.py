@@ -350,7 +350,8 @@ class ContactModel:
             predicted, self.table, pairs[coming], times[coming], self.box, self.obstacles, self.friction, self.touch
         )
         approach = pair_approach(predicted.V, predicted.omega, points)
-        speed = np.hypot(predicted.V[:, 0], predicted.V[:, 1]) + np.abs(predicted.omega) * predicted.radius
+        reach = resting_reach(dt, self.rest_speed(dt), self.margin_steps)
+        speed = self.gaps.held_speed(predicted, self.table, pairs, self.box, reach)
         impact, resting = self.gaps.acted(points, approach, self.accel, speed, predicted.n, dt, self.rest_speed(dt))
         points.restitution[resting] = 0.0
         return points.subset(impact | resting)
