@@ -16,7 +16,10 @@ step 3 gives the reasons and ``docs/measurements.md`` the numbers). Two gaps per
   pair along ``N``, :meth:`ActingGaps.closing_acceleration`, ``v_rest`` the rest speed; the
   second term is what it gains inside the band). A settling pair is left to close until its gap is within the
   clearance at rest plus its travel over the horizon, ``rest_gap + v_n H``, and meets then
-  with ``e = 0``.
+  with ``e = 0``. Between two bodies ``a_N`` is their relative acceleration, 0 where gravity
+  alone accelerates both, unless one of them is held by what it rests on (at rest, or within
+  its clearance at rest of a partner, :meth:`ActingGaps.held_speed`): a disc falling onto a
+  disc rolling down a slope settles on it as on one at rest, and meets it at their clearance.
 
 Settling is what lets a pile become one: held at the acting gap, a disc on the floor would
 rest 2.75 cells up and a stack 4.75 cells apart. It also keeps the acting gap a fixed distance
