@@ -15,12 +15,16 @@ same start. Measured at the end, on the final poses:
 * the solid fraction: the discs' area over the area of the convex hull of their outlines; the
   two paths' fractions must agree within 5 %;
 * the neighbours' gaps: for every disc, the surface-to-surface gap to each disc and wall it
-  rests on (gap below 1.5 cells); each must be at most one cell in the full solver (the table
-  names the pair of the largest: body ids from 1, walls -1 to -4, the slope 13);
+  rests on or stands next to (gap below 1.5 cells), against the same pair's gap once the pile
+  is closed by the rigid-only path (:func:`rigid_run`: the full solver's final poses, at
+  rest, simulated rigidly for :data:`CLOSING_TIME`, so each pair in contact touches and each pair an
+  arch holds apart keeps its gap); the excess, the clearance the full solver leaves on top of
+  the pile's own geometry, must be at most one cell for every pair (the table names the pair of
+  the largest excess and of the largest gap: body ids from 1, walls -1 to -4, the slope 13);
 * none locked: the largest speed of a disc at the end (all at rest).
 
 ``blockwave validate piles [--cells-per-radius N] [--scene floor slope] [--friction μ] [--settle T]``
-(``friction`` the discs' Coulomb coefficient, 0 by default; ``settle`` the settling time, 0.8 s).
+(``friction`` the discs' Coulomb coefficient, 0 by default; ``settle`` the settling time, 3 s).
 """
 
 from __future__ import annotations
@@ -36,7 +40,8 @@ SLOPE = math.radians(30.0)
 RADIUS = 0.05
 DENSITY = 2500.0
 RESTITUTION = 0.2
-SETTLE_TIME = 0.8  # s: the pile is at rest well before (its discs fall a cell each)
+SETTLE_TIME = 3.0  # s: a frictionless pile slides into the slope's corner for over 0.8 s
+CLOSING_TIME = 0.5  # s: a disc closes a 0.2-cell clearance (2 mm) in free fall in 0.02 s
 FRACTION_TOLERANCE = 0.05
 ROWS = (4, 3, 4, 1)  # discs per row, each row centred: the rows above sit in the grooves below
 
@@ -123,9 +128,30 @@ def resting_gaps(model, bodies) -> tuple[np.ndarray, np.ndarray]:
     return gaps[near], pairs[near]
 
 
-def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: float = SETTLE_TIME) -> dict:
+def rigid_run(bodies, model, case, friction: float, duration: float):
+    """``bodies`` simulated by the rigid-only path for ``duration`` s (dt 1 ms): their end state."""
     from blockwave.bodies.collision.partners import obstacles_of_case
     from blockwave.bodies.rigidsim import simulate
+
+    trajectory, _ = simulate(
+        bodies, model.box, obstacles_of_case(case), case.physics.gravity, duration, 1e-3, friction=friction
+    )
+    end = bodies.copy()
+    end.X, end.V = trajectory.X[-1], trajectory.V[-1]
+    return end
+
+
+def excess_gaps(model, bodies, closed) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per pair of ``bodies`` within 1.5 cells (:func:`resting_gaps`): its gap (m), its gap in
+    ``closed`` (the same bodies elsewhere), and the pairs."""
+    from blockwave.bodies.collision.outline import outline_gaps
+
+    gaps, pairs = resting_gaps(model, bodies)
+    closed_gaps, _ = outline_gaps(closed, model.table, pairs, model.box)
+    return gaps, closed_gaps, pairs
+
+
+def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: float = SETTLE_TIME) -> dict:
     from blockwave.case import Case
     from blockwave.simulation import Simulation
 
@@ -136,13 +162,14 @@ def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: 
     while simulation.state.t < settle - 1e-12:
         simulation.advance(simulation.next_dt())
     full, model = simulation.ensemble.state, simulation.contacts
-    trajectory, _ = simulate(
-        start, model.box, obstacles_of_case(case), case.physics.gravity, settle, 1e-3, friction=friction
-    )
-    rigid = start.copy()
-    rigid.X, rigid.V = trajectory.X[-1], trajectory.V[-1]
-    gaps, pairs = resting_gaps(model, full)
+    rigid = rigid_run(start, model, case, friction, settle)
+    at_rest = full.copy()
+    at_rest.V[:], at_rest.omega[:] = 0.0, 0.0
+    closed = rigid_run(at_rest, model, case, friction, CLOSING_TIME)
+    gaps, closed_gaps, pairs = excess_gaps(model, full, closed)
+    excess = gaps - closed_gaps
     widest = pairs[np.argmax(gaps)] if gaps.size else np.zeros(2, dtype=np.int64)
+    loosest = pairs[np.argmax(excess)] if gaps.size else np.zeros(2, dtype=np.int64)
     result = {
         "scene": scene,
         "cells_per_radius": cells_per_radius,
@@ -151,13 +178,16 @@ def run_scene(scene: str, cells_per_radius: int, friction: float = 0.0, settle: 
         "fraction_rigid": solid_fraction(rigid.X),
         "largest_gap_cells": float(gaps.max(initial=0.0) / cell),
         "largest_gap_pair": f"{widest[0]}-{widest[1]}",
+        "largest_excess_cells": float(excess.max(initial=0.0) / cell),
+        "largest_excess_pair": f"{loosest[0]}-{loosest[1]}",
+        "closing_move_cells": float(np.hypot(*(closed.X - full.X).T).max() / cell),
         "contacts": int(gaps.size),
         "rigid_contacts": int(resting_gaps(model, rigid)[0].size),
         "largest_speed": float(np.hypot(*full.V.T).max()),
         "deepest_overlap_cells": model.deepest_overlap / cell,
     }
     result["fraction_ratio"] = result["fraction_full"] / result["fraction_rigid"]
-    result["pass"] = abs(result["fraction_ratio"] - 1.0) <= FRACTION_TOLERANCE and result["largest_gap_cells"] <= 1.0
+    result["pass"] = abs(result["fraction_ratio"] - 1.0) <= FRACTION_TOLERANCE and result["largest_excess_cells"] <= 1.0
     return result
 
 
@@ -172,13 +202,14 @@ def main(argv=None) -> int:
     results = [run_scene(scene, args.cells_per_radius, args.friction, args.settle) for scene in args.scene]
     print(
         "| scene | cells/R | fraction full | rigid | ratio | largest gap (cells) | its pair |"
-        " contacts full/rigid | speed | pass |"
+        " largest excess (cells) | its pair | closing moves (cells) | contacts full/rigid | speed | pass |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         print(
             f"| {r['scene']} | {r['cells_per_radius']} | {r['fraction_full']:.4f} | {r['fraction_rigid']:.4f} |"
             f" {r['fraction_ratio']:.4f} | {r['largest_gap_cells']:.2f} | {r['largest_gap_pair']} |"
+            f" {r['largest_excess_cells']:.2f} | {r['largest_excess_pair']} | {r['closing_move_cells']:.2f} |"
             f" {r['contacts']}/{r['rigid_contacts']} |"
             f" {r['largest_speed']:.2e} | {'yes' if r['pass'] else 'NO'} |"
         )
