@@ -11,8 +11,8 @@ from blockwave.cli import main
 def test_quick_two_disc_sweep_matches_the_analytic_impulse(tmp_path, capsys):
     """Four offsets (0, R, 1.8 R and the tangent paths 2R) × e ∈ {1, 0.5} at 6 cells per
     radius: every post-collision velocity within the issue's 3 % of |V1⁻| of the analytic
-    impulse applied to the measured pre-contact velocities (measured ≤ 0.30 %; the tangent
-    pass, no impulse, 0.17 %), and the discs never merge (a free identification cell between
+    impulse applied to the measured pre-contact velocities (measured ≤ 0.11 %; the tangent
+    pass, no impulse, 0.62 %), and the discs never merge (a free identification cell between
     them; on the tangent paths, no rigid cells of the two touching)."""
     assert main(["validate", "two-disc", "--quick", "--jobs", "1", "--out", str(tmp_path)]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
