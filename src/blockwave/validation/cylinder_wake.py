@@ -12,8 +12,12 @@ runs in the same confined channel (blockage D/H = 0.244), not in a large unconfi
 at 40 cells per diameter the channel is 144 000 cells, an unconfined domain of 30 x 20
 diameters would be 960 000, beyond the machine this validation runs on. Its bands would be
 those of a cylinder in this channel, not the free cylinder's (Williamson's St(Re) fit,
-Henderson's cD); none was found (docs/measurements.md lists the searches), so at Re = 200
-the table shows the convergence only.
+Henderson's cD); none was found (docs/measurements.md lists the searches). Where the
+benchmark publishes nothing (St, drag and lift at Re = 200; the mean Cp(θ) at both) the table
+and the plots show a body-fitted reference instead (:func:`openfoam_reference`): OpenFOAM's
+pimpleFoam on an O-grid of the same channel (``benchmarks/peers/dfg_openfoam.py``, which
+checks it against the benchmark's bands at Re = 100), its finest mesh's numbers shipped in
+``validation/reference/``.
 
 ``--disc obstacle`` holds the disc by the Brinkman term of an ``[[obstacle]]``; ``--disc body``
 makes it a ``[[body]]`` of the fluid's density with ``motion = "held"``, penalised fluid whose
@@ -58,6 +62,9 @@ INFLOW = '{ side = "left", u = "4*1.5*y*(0.41-y)/0.41**2", v = "0" }'
 CENTRE, RADIUS = (0.2, 0.2), 0.05
 BANDS = {100: {"cD_max": (3.22, 3.24), "cL_max": (0.99, 1.01), "St": (0.295, 0.305), "dP": (2.46, 2.50)}, 200: {}}
 SOURCES = {100: "Schäfer & Turek (1996)", 200: "none found for this channel"}
+REFERENCE = Path(__file__).with_name("reference")
+OPENFOAM = "OpenFOAM pimpleFoam, body-fitted (benchmarks/peers/dfg_openfoam.py)"
+REFERENCE_KEYS = ("St", "cD_max", "cD_mean", "cL_max", "dP")
 HELD_DISC = f'[{{ shape = "disc", radius = {RADIUS}, center = {list(CENTRE)}, density = {DENSITY}, motion = "held" }}]'
 
 COLUMNS = [
@@ -160,7 +167,26 @@ def format_table(rows: list[dict]) -> str:
     for reynolds in sorted({r["Re"] for r in rows}):
         bands = ", ".join(f"{key} {low}-{high}" for key, (low, high) in BANDS[reynolds].items())
         lines.append(f"Re = {reynolds} bands, {SOURCES[reynolds]}: {bands or '-'}")
+        reference = openfoam_reference(reynolds)
+        values = ", ".join(f"{key} {reference[key]:.4f}" for key in REFERENCE_KEYS)
+        lines.append(f"Re = {reynolds} reference, {OPENFOAM}, mesh {reference['mesh']:g}: {values}")
     return "\n".join(lines)
+
+
+def openfoam_reference(reynolds: int) -> dict:
+    """The body-fitted reference at ``reynolds`` on its finest mesh: St, cD max and mean, cL max,
+    ΔP (``reference/dfg2d2-openfoam.csv``, a row per Re and mesh, its command in its head)."""
+    with open(REFERENCE / "dfg2d2-openfoam.csv", newline="") as handle:
+        lines = (line for line in handle if not line.startswith("#"))
+        rows = [row for row in csv.DictReader(lines) if float(row["Re"]) == reynolds]
+    finest = max(rows, key=lambda row: float(row["mesh"]))
+    return {key: float(finest[key]) for key in REFERENCE_KEYS} | {"mesh": float(finest["mesh"])}
+
+
+def openfoam_pressure(reynolds: int) -> np.ndarray:
+    """The body-fitted reference's mean Cp(θ) − Cp(0) on the disc's faces, (θ in degrees, Cp)
+    rows (``reference/dfg2d2-openfoam-cp-re{Re}.csv``, its finest mesh)."""
+    return np.loadtxt(REFERENCE / f"dfg2d2-openfoam-cp-re{reynolds}.csv", delimiter=",", ndmin=2)
 
 
 def plot(rows: list[dict], out_dir: Path, path: Path) -> None:
@@ -184,6 +210,8 @@ def plot(rows: list[dict], out_dir: Path, path: Path) -> None:
             axis.plot([r["D/dx"] for r in group], [r[key] for r in group], "o-", label=f"{disc}, Re = {reynolds}")
             if key in BANDS[reynolds]:
                 axis.axhspan(*BANDS[reynolds][key], color="0.85", label=f"band, Re = {reynolds}")
+            reference = openfoam_reference(reynolds)[key]
+            axis.axhline(reference, color="k", ls="--", lw=0.8, label=f"OpenFOAM, Re = {reynolds}")
         axis.set_xlabel("D/dx")
         axis.set_ylabel(key)
         axis.legend(fontsize=7)
@@ -202,18 +230,21 @@ def _series(rows: list[dict]) -> dict:
 
 
 def plot_pressure(rows: list[dict], theta: np.ndarray, coefficients: list[np.ndarray], path: Path) -> None:
-    """Cp(θ) of each run, θ in degrees from the rear stagnation point, with the benchmark's ΔP
-    band as Cp(180°) = 2 ΔP / (ρ U²) where there is one."""
+    """Cp(θ) of each run, θ in degrees from the rear stagnation point, against the body-fitted
+    reference's, with the benchmark's ΔP band as Cp(180°) = 2 ΔP / (ρ U²) where there is one."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axis = plt.subplots(figsize=(7, 4.5))
+    fig, axis = plt.subplots(figsize=(10, 4.5))
     degrees = np.degrees(theta)
     for r, cp in zip(rows, coefficients, strict=True):
         axis.plot(degrees, cp, lw=1.0, label=f"{r['disc']}, Re = {r['Re']}, D/dx = {r['D/dx']}")
     for reynolds in sorted({r["Re"] for r in rows}):
+        reference = openfoam_pressure(reynolds)
+        style = "--" if reynolds == 100 else ":"
+        axis.plot(reference[:, 0], reference[:, 1], "k" + style, lw=1.3, label=f"OpenFOAM body-fitted, Re = {reynolds}")
         if "dP" in BANDS[reynolds]:
             low, high = (2.0 * value / (DENSITY * U_MEAN**2) for value in BANDS[reynolds]["dP"])
             axis.errorbar(
@@ -227,7 +258,7 @@ def plot_pressure(rows: list[dict], theta: np.ndarray, coefficients: list[np.nda
     axis.set_xlabel("θ (degrees from the rear stagnation point, counter-clockwise)")
     axis.set_ylabel("Cp(θ) − Cp(0)")
     axis.set_xlim(0.0, 360.0)
-    axis.legend(fontsize=7)
+    axis.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     axis.set_title("Mean pressure round the disc, DFG 2D-2 channel")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
