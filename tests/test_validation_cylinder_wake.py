@@ -57,4 +57,3 @@ def test_the_body_fitted_reference_at_re_100_meets_the_benchmark():
     assert bands["St"][0] <= reference["St"] <= bands["St"][1]
     assert bands["cD_max"][0] <= reference["cD_max"] <= 1.01 * bands["cD_max"][1]
     assert bands["dP"][0] <= reference["dP"] <= 1.01 * bands["dP"][1]
-
