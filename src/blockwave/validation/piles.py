@@ -137,7 +137,7 @@ def rigid_run(bodies, model, case, friction: float, duration: float):
         bodies, model.box, obstacles_of_case(case), case.physics.gravity, duration, 1e-3, friction=friction
     )
     end = bodies.copy()
-    end.X, end.V = trajectory.X[-1], trajectory.V[-1]
+    end.X, end.V, end.angle, end.omega = trajectory.X[-1], trajectory.V[-1], trajectory.angle[-1], trajectory.omega[-1]
     return end
 
 
