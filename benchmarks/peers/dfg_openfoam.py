@@ -58,7 +58,10 @@ def block_mesh(scale: float) -> str:
     c0, c1, c2, c3 = 16, 17, 18, 19
     vertices = [f"({x:.9f} {y:.9f} 0)" for x, y in points] + [f"({x:.9f} {y:.9f} {D})" for x, y in points]
 
+    bases = []  # each block's face at z = 0, counter-clockwise; its face at z = D is 20 vertices on
+
     def hexa(a, b, c, d, nx, ny, grading="1 1 1"):
+        bases.append((a, b, c, d))
         return f"hex ({a} {b} {c} {d} {a + 20} {b + 20} {c + 20} {d + 20}) ({nx} {ny} 1) simpleGrading ({grading})"
 
     toward_disc = "1 0.25 1"  # radial cells shrink towards the disc, 4:1
@@ -102,18 +105,11 @@ def block_mesh(scale: float) -> str:
         "boundary (\n"
         + boundary
         + "    frontAndBack { type empty; faces (\n"
-        + "\n".join(f"            ({a} {b} {c} {d})" for a, b, c, d in _front_back(blocks))
+        + "\n".join(
+            f"            ({a} {d} {c} {b})\n            ({a + 20} {b + 20} {c + 20} {d + 20})" for a, b, c, d in bases
+        )
         + "\n        ); }\n);\n"
     )
-
-
-def _front_back(blocks: list[str]) -> list[tuple[int, int, int, int]]:
-    quads = []
-    for block in blocks:
-        ids = [int(k) for k in re.match(r"hex \(([^)]*)\)", block).group(1).split()]
-        quads.append((ids[0], ids[3], ids[2], ids[1]))
-        quads.append((ids[4], ids[5], ids[6], ids[7]))
-    return quads
 
 
 def _field(name: str, kind: str, internal: str, patches: dict[str, str]) -> str:
