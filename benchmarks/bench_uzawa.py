@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/bench_uzawa.py speed [--cells 48] [--end 0.3] [--repeats 2]
         [--variants "solver.acceleration=0 solver.linear=pardiso-refined" "" ...]
     .venv/bin/python benchmarks/bench_uzawa.py accuracy [--case dam-break-obstacle] [--steps 1 10 30]
+        [--variants "solver.augmentation=1e5" ...]
 
 ``speed``: ``dam-break-obstacle`` at ``--cells``², ``time.cfl=0.9 time.dt_max=0.01``, to
 ``--end`` s, once per variant (case overrides separated by spaces; "" is the defaults), the
@@ -11,7 +12,8 @@ time loop, steps, Uzawa iterations a step (mean, largest) and the seconds in ass
 factorisation and iterations, and the time an iteration. ``accuracy``: the case with the
 previous defaults (no mixing, one PARDISO refinement step), with the current ones, and with
 the previous ones stopped at max|div u|·dt ≤ 1e-14 (the fixed point); after each of
-``--steps`` steps the largest velocity and pressure differences relative to their maxima.
+``--steps`` steps the largest velocity and pressure differences relative to their maxima; each
+of ``--variants`` (case overrides) is measured against that fixed point as well.
 The machine may be shared, so only ratios within one run count.
 """
 
@@ -94,13 +96,17 @@ def _difference(state, reference) -> str:
 def accuracy(args) -> None:
     before, after = _states(args.case, PREVIOUS, args.steps), _states(args.case, [], args.steps)
     fixed = _states(args.case, [*PREVIOUS, *FIXED_POINT], args.steps)
+    variants = {variant: _states(args.case, variant.split(), args.steps) for variant in args.variants}
     print(f"{args.case}: max|Δu|/max|u|, max|Δp|/max|p| against the run stopped at 1e-14")
-    print("| step | previous defaults | current defaults | previous vs current |")
-    print("| --- | --- | --- | --- |")
+    print(
+        "| step | previous defaults | current defaults | previous vs current |" + "".join(f" {v} |" for v in variants)
+    )
+    print("| --- | --- | --- | --- |" + " --- |" * len(variants))
     for step in args.steps:
         print(
             f"| {step} | {_difference(before[step], fixed[step])} | {_difference(after[step], fixed[step])} |"
             f" {_difference(after[step], before[step])} |"
+            + "".join(f" {_difference(states[step], fixed[step])} |" for states in variants.values())
         )
 
 
@@ -115,6 +121,7 @@ def main() -> None:
     checking = commands.add_parser("accuracy")
     checking.add_argument("--case", default="dam-break-obstacle")
     checking.add_argument("--steps", type=int, nargs="+", default=[1, 10, 30])
+    checking.add_argument("--variants", nargs="*", default=[], help="case overrides of further runs, each one string")
     args = parser.parse_args()
     speed(args) if args.command == "speed" else accuracy(args)
 

@@ -33,30 +33,60 @@ GRAM_RCOND = 1e-12  # singular values of the scaled Gram matrix below this fract
 
 
 class AndersonMixing:
-    """Anderson(m) on iterates of ``size`` values whose first ``measured`` values form the residual."""
+    """Anderson(m) on iterates of ``size`` values whose first ``measured`` values form the residual.
+
+    The dot products of the kept residual differences with one another are kept too: a call
+    replaces one difference, so only its products with the others are new.
+    """
 
     def __init__(self, depth: int, size: int, measured: int):
         self.depth, self.measured = depth, measured
         self._residual_steps = np.empty((depth, measured))  # rows f_{j+1} - f_j, oldest overwritten first
         self._image_steps = np.empty((depth, size))  # rows g(z_{j+1}) - g(z_j)
+        self._products = np.empty((depth, depth))  # the rows' dot products with one another
         self._residual = np.empty(measured)
         self._image = np.empty(size)
         self._count = 0  # mixing calls so far
 
     def next(self, iterate: np.ndarray, image: np.ndarray) -> np.ndarray:
         """The next iterate from the current one and its image ``g(iterate)``; ``image`` is not kept."""
-        residual = image[: self.measured] - iterate[: self.measured]
-        if self._count:
-            row = (self._count - 1) % self.depth
-            np.subtract(residual, self._residual, out=self._residual_steps[row])
-            np.subtract(image, self._image, out=self._image_steps[row])
-        self._residual[:] = residual
-        self._image[:] = image
+        kept = min(self._count, self.depth)
+        row = (self._count - 1) % self.depth
+        residual = _record(
+            iterate, image, self._residual, self._image, self._residual_steps, self._image_steps, row, kept
+        )
         self._count += 1
-        kept = min(self._count - 1, self.depth)
         if not kept:
             return image.copy()
-        return _extrapolated(image, residual, self._residual_steps[:kept], self._image_steps[:kept])
+        _update_products(self._products, self._residual_steps, row, kept)
+        return _mixed_image(
+            image, residual, self._residual_steps[:kept], self._image_steps[:kept], self._products[:kept, :kept]
+        )
+
+
+@njit(cache=True)
+def _record(iterate, image, residual, last_image, residual_steps, image_steps, row, kept):
+    """The residual ``image - iterate`` of the measured values; with ``kept`` > 0 its change and the
+    image's since the last call written into ``row`` of the differences; the residual and image kept."""
+    measured = residual.size
+    current = np.empty(measured)
+    for n in range(measured):
+        current[n] = image[n] - iterate[n]
+    if kept:
+        for n in range(measured):
+            residual_steps[row, n] = current[n] - residual[n]
+        for n in range(image.size):
+            image_steps[row, n] = image[n] - last_image[n]
+    residual[:] = current
+    last_image[:] = image
+    return current
+
+
+@njit(cache=True)
+def _update_products(products, residual_steps, row, kept):
+    """The dot products of difference ``row`` with the first ``kept`` differences, both ways round."""
+    for i in range(kept):
+        products[row, i] = products[i, row] = _dot(residual_steps[row], residual_steps[i])
 
 
 @njit(cache=True)
@@ -78,15 +108,26 @@ def _dot(a, b):
 def _extrapolated(image, residual, residual_steps, image_steps):
     """``image - gamma @ image_steps`` with ``gamma = argmin |residual - gamma @ residual_steps|``."""
     kept = residual_steps.shape[0]
+    products = np.empty((kept, kept))
+    for i in range(kept):
+        for j in range(i + 1):
+            products[i, j] = products[j, i] = _dot(residual_steps[i], residual_steps[j])
+    return _mixed_image(image, residual, residual_steps, image_steps, products)
+
+
+@njit(cache=True)
+def _mixed_image(image, residual, residual_steps, image_steps, products):
+    """:func:`_extrapolated` with the dot products of the residual differences given (``products``)."""
+    kept = residual_steps.shape[0]
     scale = np.empty(kept)
     for i in range(kept):
-        scale[i] = np.sqrt(_dot(residual_steps[i], residual_steps[i]))
+        scale[i] = np.sqrt(products[i, i])
         scale[i] = scale[i] if scale[i] > 0.0 else 1.0
     gram, projection = np.empty((kept, kept)), np.empty(kept)
     for i in range(kept):
         projection[i] = _dot(residual_steps[i], residual) / scale[i]
         for j in range(i + 1):
-            gram[i, j] = gram[j, i] = _dot(residual_steps[i], residual_steps[j]) / (scale[i] * scale[j])
+            gram[i, j] = gram[j, i] = products[i, j] / (scale[i] * scale[j])
     gamma = np.linalg.lstsq(gram, projection, rcond=GRAM_RCOND)[0] / scale
     out = image.copy()
     for i in range(kept):
