@@ -12,9 +12,8 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
 
 * ``"pardiso"`` (default): Intel MKL PARDISO (Schenk & Gärtner 2004, Future Gener.
   Comput. Syst. 20, 475) through pypardiso, real non-symmetric (mtype 11), METIS
-  ordering, pivot perturbation 1e-13, the two-level numerical factorisation, no iterative
-  refinement, no scaling or matching (they would tie the factors to the first step's
-  values, see PARDISO_IPARM): a
+  ordering, pivot perturbation 1e-13, no iterative refinement, no scaling or matching
+  (they would tie the factors to the first step's values, see PARDISO_IPARM): a
   substitution leaves a relative residual of 2e-16 on the 48² and 88² dam-break matrices,
   the Uzawa counts and velocities are those with one refinement step (docs/measurements.md),
   and it costs 70 % of a refined solve. ``"pardiso-refined"``: the same with one refinement step. A
@@ -76,11 +75,10 @@ MKL_THREADING_INTEL = 0  # mkl_set_threading_layer: the Intel OpenMP layer, MKL'
 # [10] = 0, [12] = 0: no scaling, no weighted matching. MKL computes those two from the matrix values in the
 # analysis (phase 11), which runs once per pattern, so the factors would depend on the first step's values and a
 # restarted run would leave the uninterrupted one in the last bits. Without them the analysis depends on the
-# pattern alone; the matrix is diagonally heavy. [23] = 1: MKL's two-level factorisation, a quarter faster than
-# the classic one on one thread at 48² and 88² (the same factors' fill; docs/measurements.md). iparm[7], the steps
-# of iterative refinement, is the backend's: none for "pardiso", one for "pardiso-refined".
-PARDISO_IPARM_SLOTS = (0, 1, 9, 10, 12, 23)
-PARDISO_IPARM = (1, 2, 13, 0, 0, 1)
+# pattern alone; the matrix is diagonally heavy. iparm[7], the steps of iterative refinement, is the backend's:
+# none for "pardiso", one for "pardiso-refined" (docs/measurements.md).
+PARDISO_IPARM_SLOTS = (0, 1, 9, 10, 12)
+PARDISO_IPARM = (1, 2, 13, 0, 0)
 SUPERLU_OPTIONS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.01, "options": {"SymmetricMode": True}}
 
 
