@@ -62,3 +62,22 @@ def test_extrapolation_solves_the_least_squares_problem():
     image, residual = rng.standard_normal(450), rng.standard_normal(300)
     gamma = np.linalg.lstsq(steps.T, residual, rcond=None)[0]
     np.testing.assert_allclose(_extrapolated(image, residual, steps, images), image - gamma @ images, atol=1e-12)
+
+
+def test_kept_dot_products_give_the_iterates_of_products_computed_afresh():
+    """Seven calls at depth 3 (the differences' store wraps round twice): each mixed iterate equals,
+    bit for bit, the extrapolation whose dot products are all computed from the stored differences."""
+    rng = np.random.default_rng(7)
+    mixing = AndersonMixing(3, 12, 8)
+    for call in range(7):
+        iterate, image = rng.standard_normal(12), rng.standard_normal(12)
+        mixed = mixing.next(iterate, image)
+        kept = min(call, 3)
+        expected = (
+            image
+            if not kept
+            else _extrapolated(
+                image, image[:8] - iterate[:8], mixing._residual_steps[:kept], mixing._image_steps[:kept]
+            )
+        )
+        np.testing.assert_array_equal(mixed, expected)
