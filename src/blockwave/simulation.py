@@ -199,7 +199,7 @@ class Simulation:
     def _initial_state(self) -> FlowState:
         grid = self.grid
         self.solid = solid = self.ensemble.rasterise()
-        water = np.minimum(self.case.water_fraction(grid), 1.0 - solid.fraction)  # solids displace the region
+        water = self.case.water_fraction(grid, self.ensemble.placements() + self.ensemble.obstacles, solid.room)
         u = np.zeros((grid.nx + 1, grid.ny))
         v = np.zeros((grid.nx, grid.ny + 1))
         self._apply_inflow(u, v)

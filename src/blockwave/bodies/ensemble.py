@@ -92,7 +92,7 @@ class Ensemble:
         self.held = np.array([body.held for body in case.body], dtype=bool)
         held = [placement for placement, held in zip(self.placements(), self.held, strict=True) if held]
         self._held_fractions = self._fixed_fractions(held)
-        obstacles = [Placement(*_shape_of(entry), entry.angle) for entry in case.obstacle]
+        self.obstacles = obstacles = [Placement(*_shape_of(entry), entry.angle) for entry in case.obstacle]
         self.obstacle_count = len(obstacles)
         self.obstacle_centres = np.array([placement.center for placement in obstacles], dtype=float).reshape(-1, 2)
         no_ident = np.zeros((grid.nx, grid.ny), dtype=np.int32)

@@ -428,8 +428,10 @@ class Case(Section):
             )
         return values
 
-    def water_fraction(self, grid: Grid) -> np.ndarray:
-        """Initial water fraction per cell, shape (nx, ny), from ``water.region``.
+    def water_fraction(self, grid: Grid, solids=(), room=None) -> np.ndarray:
+        """Initial water fraction per cell, shape (nx, ny), from ``water.region`` outside
+        ``solids`` (placements of the bodies and obstacles) as its share of each cell's ``room``
+        (:func:`.regions.region_fraction`).
 
         Each cell is sampled on 4×4 points; cells near a disagreement (their own
         samples, or a neighbour's fraction, differ) are sampled again on 32×32
@@ -438,4 +440,4 @@ class Case(Section):
         """
         if self.water is None:
             return np.zeros((grid.nx, grid.ny))
-        return region_fraction(self.water.expression(), grid)
+        return region_fraction(self.water.expression(), grid, solids, room)
