@@ -22,8 +22,8 @@ so that a cut cell under the region is full to its room to the bit (its sampled 
 from the exact one by the samples' resolution; the difference would be air under water; a cell
 whose samples all lie in a solid takes the region's share of the whole cell). Water
 up to y = h beside a body's edge in a cell that body half fills is then the lower part of the free
-half, about half of what the cell's share below h would be; capping the cell's share at its
-room instead piles that water above h against the body, a column the pressure cannot hold.
+half, about half of the cell's share below h; that share, held within the room, would stand
+above h against the body, a column the pressure cannot hold.
 The samples are evaluated in chunks of at most
 :data:`SAMPLE_POINTS_PER_CHUNK` points, which bounds the memory of a fine grid.
 """
