@@ -69,7 +69,13 @@ at ``t`` and the solid rasterised there; returns the drives' :class:`DriveForces
    points that still approach slower than ``rest_speed = 2 |g| dt`` are resting and solved
    together with ``e = 0`` and their friction cones (the rigid path's rule: no micro bounce,
    no sinking, a block held on a slope below its friction angle). Bodies already being driven
-   enter with their current target, and the pairs being driven enter as contacts too.
+   enter with their current target, and the pairs being driven enter as contacts too. A resting
+   point where the outlines overlap (gap ``g < 0``) is held to separate at ``0.2 |g| / dt``
+   (:data:`PUSH_OUT_RATE`; :mod:`.friction`, "Overlap"): ``V*`` leaves out the fluid's forces
+   beyond buoyancy (drag, the pressure of the water between a body and its support), and a
+   resting body they push moves into its support by their ``dt²`` every step, which nothing
+   else undoes (the wedge of ``landslide-wedge`` sank 0.2 cell into its slope over 7 s
+   without it).
 5. *Drives*: each body whose velocity or spin changed gets a :class:`VolumeForcing` drive to
    its target ``V``, ``omega`` (a running drive is restarted with the new target): the
    tangential part of a contact (friction) and its spin are driven as the normal part is. The
@@ -130,6 +136,7 @@ from blockwave.case.friction import body_friction
 from blockwave.grid import Grid
 
 REST_FACTOR = 2.0  # resting below 2 |g| dt, the rigid path's rule
+PUSH_OUT_RATE = 0.2  # the share of a resting contact's overlap its drive removes in a step (Baumgarte; Catto's 0.2)
 # Closing speeds below 1e-6 of the case's speed scale are round-off of the flow solve, not
 # an approach; below 1e-3 of it they are too slow to be an impact worth a log row and are
 # resting (driven to zero normal speed) even without gravity.
@@ -436,11 +443,14 @@ class ContactModel:
         bodies have freedoms; there the points are solved together by projected Gauss-Seidel,
         the impacts with their restitution, the slower ones with ``e = 0``."""
         state = self.ensemble.state
+        push = PUSH_OUT_RATE * np.maximum(-contacts.gap, 0.0) / dt
         try:
-            return resolve_point_contacts(state.mass, state.inertia, V, omega, contacts, self.rest_speed(dt))
+            return resolve_point_contacts(
+                state.mass, state.inertia, V, omega, contacts, self.rest_speed(dt), push_out=push
+            )
         except RuntimeError:
             vn, _ = point_speeds(V, omega, contacts)
-            target = np.where(vn < -self.rest_speed(dt), -contacts.restitution * vn, 0.0)
+            target = np.where(vn < -self.rest_speed(dt), -contacts.restitution * vn, push)
             V_new, omega_new, _, _ = solve_points(state.mass, state.inertia, V, omega, contacts, target)
             return V_new, omega_new, []
 

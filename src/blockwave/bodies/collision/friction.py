@@ -49,6 +49,13 @@ pair at a time, the pair of the fastest approaching point first, all the pair's 
 together (an edge landing flat gets both corners at once); then points still approaching
 slower than ``rest_speed`` are resting and solved together with ``e = 0``: a stack is held
 with its friction cone.
+
+Overlap. A resting point the outlines overlap at may be given a separating speed ``s >= 0``
+(``push_out``): it is held to ``v_n+ >= s`` instead of ``v_n+ >= 0``, so that an overlap the
+velocities alone would keep is removed over a few steps (J. Baumgarte 1972, Comput. Methods
+Appl. Mech. Eng. 1, 1-16, the velocity-level stabilisation of a position constraint; Catto
+2005 likewise). Only the resting solve takes it: an impact's restitution already separates
+the pair.
 """
 
 from __future__ import annotations
@@ -279,6 +286,7 @@ def resolve_point_contacts(
     rest_speed: float = 0.0,
     max_impacts: int | None = None,
     warm: tuple[np.ndarray, np.ndarray] | None = None,
+    push_out: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[PointImpact]]:
     """Post-collision ``V`` (n, 2) and ``ω`` (n,) of all bodies and the impacts applied, in order.
 
@@ -287,7 +295,8 @@ def resolve_point_contacts(
     that still approach are resting and solved together with ``e = 0`` (module docstring).
     ``warm``: arrays ``(J_n, J_t)`` (k,) the resting solve starts from (e.g. the last step's at the
     same points: a resting stack then needs one sweep instead of thousands); overwritten with the
-    resting impulses (zeros where there was no resting solve).
+    resting impulses (zeros where there was no resting solve). ``push_out``: (k,) the separating
+    speeds of the resting points (module docstring, "Overlap"; default zeros).
     """
     V, omega = np.array(V, dtype=np.float64), np.array(omega, dtype=np.float64)
     k = len(contacts)
@@ -309,8 +318,9 @@ def resolve_point_contacts(
         after = (omega[a], omega[b] if b >= 0 else 0.0)
         impacts.append(PointImpact(rows, jn, jt, va, vb, _velocity_of(V, a), _velocity_of(V, b), spins, after))
     vn, _ = point_speeds(V, omega, contacts)
-    if vn.min() < -tol:
-        V, omega, jn, jt = _resting(mass, inertia, V, omega, contacts, warm)
+    push = np.zeros(k) if push_out is None else np.asarray(push_out, dtype=np.float64)
+    if (vn - push).min() < -tol:
+        V, omega, jn, jt = _resting(mass, inertia, V, omega, contacts, warm, push)
     else:
         jn = jt = np.zeros(k)
     if warm is not None:
@@ -318,12 +328,12 @@ def resolve_point_contacts(
     return V, omega, impacts
 
 
-def _resting(mass, inertia, V, omega, contacts: PointContacts, warm):
-    """The resting points together with e = 0: the exact LCP without friction and torque, else the
-    sweeps from ``warm``; returns V, ω, J_n, J_t."""
+def _resting(mass, inertia, V, omega, contacts: PointContacts, warm, push):
+    """The resting points together with e = 0, each held to separate at least at its ``push``: the
+    exact LCP without friction and torque, else the sweeps from ``warm``; returns V, ω, J_n, J_t."""
     k = len(contacts)
     if _frictionless_discs(contacts):
         as_centres = Contacts(contacts.a, contacts.b, contacts.time, contacts.normal, contacts.restitution)
-        V, jn = solve_simultaneous(mass, V, as_centres, restitution=np.zeros(k))
+        V, jn = solve_simultaneous(mass, V, as_centres, restitution=np.zeros(k), floor=push)
         return V, omega, jn, np.zeros(k)
-    return solve_points(mass, inertia, V, omega, contacts, np.zeros(k), warm)
+    return solve_points(mass, inertia, V, omega, contacts, push, warm)

@@ -137,19 +137,25 @@ def _solve_active(mass2, V, G, target, active):
 
 
 def solve_simultaneous(
-    mass: np.ndarray, V: np.ndarray, contacts: Contacts, restitution: np.ndarray | None = None
+    mass: np.ndarray,
+    V: np.ndarray,
+    contacts: Contacts,
+    restitution: np.ndarray | None = None,
+    floor: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """All contacts at once (eq. 20 with ``lambda >= 0``): returns ``V+`` (n, 2) and ``lambda`` (k,).
 
-    The complementarity: ``lambda_c >= 0``, ``w_c = v_n,c+ - max(-e_c v_n,c-, 0) >= 0``,
-    ``lambda_c w_c = 0`` (a touching contact that already separates needs only ``v_n+ >= 0``).
-    ``restitution`` overrides the contacts' values (e.g. zeros for resting contacts).
+    The complementarity: ``lambda_c >= 0``, ``w_c = v_n,c+ - max(-e_c v_n,c-, s_c) >= 0``,
+    ``lambda_c w_c = 0`` (a touching contact that already separates needs only ``v_n+ >= s_c``).
+    ``restitution`` overrides the contacts' values (e.g. zeros for resting contacts); ``floor``
+    gives the separating speeds ``s_c`` (default 0: an overlap's push-out,
+    :mod:`blockwave.bodies.collision.friction`).
     """
     n = mass.shape[0]
     e = contacts.restitution if restitution is None else np.asarray(restitution, dtype=np.float64)
     G = _jacobian(contacts, n)
     v = V.ravel()
-    target = np.maximum(-e * (G @ v), 0.0)
+    target = np.maximum(-e * (G @ v), 0.0 if floor is None else floor)
     mass2 = np.repeat(mass, 2)
     tol_v = REL_TOL * max(np.abs(v).max(initial=0.0), np.finfo(float).tiny)
     tol_lam = tol_v * mass.max()
