@@ -115,6 +115,47 @@ def test_sealed_cells_take_no_water():
     assert unsealed[dry].sum() > 0.0
 
 
+def test_a_cell_as_near_to_two_clusters_is_left_to_the_next_scan():
+    """Four overfull cells in a row, a pair between two singles, a cell of room between each
+    single and the pair: that room is as near to the pair as to the single. The field is
+    mirror-symmetric about the middle grid line; so is the answer. The singles fill the room on
+    their other side; the pair, walled in by the cells it ties for, gets them in the next scan (a
+    tie given to the cluster the search reaches first fills the room between the left single and
+    the pair from the single, 1/3 of it, and the right one from the pair, all of it)."""
+    grid = Grid(10, 3, 1.0, 0.3)
+    kappa = np.ones((10, 3))
+    C = kappa.copy()  # rows 0 and 2 full: the only room is in row 1
+    kappa[[2, 4, 5, 7], 1] = 0.5
+    C[[2, 4, 5, 7], 1] = 0.55  # excess 0.05 each: 0.2 in all
+    C[[3, 6], 1] = 0.9  # the tie cells: room 0.1 each
+    C[[1, 8], 1] = 0.95  # room 0.05 each: the singles' other side
+    new, moved = redistribute_excess(C, kappa, grid)
+    assert np.abs(new - new[::-1]).max() <= 1e-15
+    assert moved == pytest.approx(0.2 * grid.cell_area, rel=1e-12)
+    assert np.allclose(new[[1, 3, 6, 8], 1], C[[1, 3, 6, 8], 1] + 0.05, rtol=0.0, atol=1e-15)
+
+
+def test_round_off_excess_moves_only_itself():
+    """A field mirror-symmetric but for a cell full to its room on one side that round-off put
+    1e-14 over it, next to a real donor: left among the donors, it would start the cluster's
+    rings from itself and bring room two cells away as near as the room next to the donor, so
+    the two sides would pour differently (a difference of 0.025 of a cell here); moved after the
+    others, it changes the answer by its own 1e-14."""
+    grid = Grid(10, 4, 1.0, 0.4)
+    kappa = np.ones((10, 4))
+    C = kappa.copy()
+    kappa[[2, 7], 1] = 0.5
+    C[[2, 7], 1] = 0.55  # the donors: excess 0.05 each
+    kappa[[3, 6], 2] = 0.5
+    C[[3, 6], 2] = 0.5  # full to their room, diagonal to the donors
+    C[3, 2] += 1e-14  # ... but one side over it by round-off
+    C[[1, 8], 1] = 0.95  # room 0.05 next to each donor
+    C[[4, 5], 2] = 0.95  # and room 0.05 next to the full cells
+    new, _ = redistribute_excess(C, kappa, grid)
+    assert np.abs(new - new[::-1]).max() <= 3e-14
+    assert new[[1, 8], 1] == pytest.approx([1.0, 1.0], abs=1e-13)  # the donors' excess fills the room next door
+
+
 def test_input_is_untouched_and_shapes_checked():
     C = np.full((GRID.nx, GRID.ny), 0.5)
     kappa = np.full_like(C, 0.25)

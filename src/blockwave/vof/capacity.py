@@ -20,7 +20,8 @@ the free room. Each scan:
    body overlap); cluster k pools its excess, ``E_k = sum_a e_a``.
 2. Growing neighbourhood: a breadth-first search from all clusters at once, over the
    4-neighbour graph and through fluid cells (kappa > 0) only, gives each cell its step
-   distance ``d`` to the nearest cluster and which one that is (ties: the first to arrive).
+   distance ``d`` to the nearest cluster and which one that is. A cell as near to two clusters
+   (a tie) is left to the next scan: none pours into it or grows through it (below, "Ties").
    A pure-solid cell may be a donor but is never crossed: no water passes through a body.
    Ring ``d`` of cluster k is its neighbourhood at distance d; ``max_radius`` bounds d.
 3. Pour, nearest first: cluster k fills the cells with room it reached ring by ring. With
@@ -34,10 +35,11 @@ the free room. Each scan:
 4. The donors give what was placed, ``P_k = sum_b t_b``, in proportion to their excess,
    ``g_a = P_k e_a / E_k`` (the last donor: the rest, so that ``sum g_a = P_k``).
 
-Scans repeat while excess remains and some moves (at most ``MAX_SCANS``): a second scan is
-needed only where a cluster's rings ran out of room before another cluster's (it then reaches
-further), or to move the ulp a filled cell can end above kappa (``C + (kappa - C)``
-rounded). What finds no room stays in place (reported by :func:`excess_volume`).
+Scans repeat while excess remains and some moves (at most ``MAX_SCANS``), first for the cells
+more than :data:`ROUND_OFF_EXCESS` over their room, then for all ("Ties"): a further scan is
+needed where a cluster's rings ran out of room before another cluster's (it then reaches
+further), where a tie walled a cluster in, or to move the ulp a filled cell can end above kappa
+(``C + (kappa - C)`` rounded). What finds no room stays in place (reported by :func:`excess_volume`).
 
 Cost. The search grows one ring at a time, each poured before the next is grown, and stops
 when no cluster that still has water to place has cells in the newest ring (it alone could
@@ -55,6 +57,21 @@ room (kappa = 0) and the water beside it has none either (C = kappa); the only r
 the air side of the free surface, in partly filled cut cells, and in the cells the body has
 just vacated, so the excess goes "outward" of the body by itself, to the nearest such room;
 within a ring the shares do not depend on the order of the cells.
+
+Ties. Which of two clusters a cell at the same distance from both belongs to cannot be told
+from the geometry. Given to either (the first the search reaches, say), the two pour into
+different rooms, and a field symmetric about a line whose clusters face each other across it
+(the cut cells under a body heaving at the middle of a tank) is poured asymmetrically; the
+asymmetry seeds a sway the body would not have (docs/measurements.md, "Floating releases: the
+mirror symmetry, the sway stiffness and the surface on a grid line"). So a tied cell is given to
+neither: this scan's clusters pour elsewhere, and the next scan's, fewer, reach it. Round-off
+makes the same kind of choice: a cut cell full to its room is over it by 1e-14 on one side of
+the line and not on the other, and so a donor, a cluster's bridge or the start of its rings on
+one side only. So the scans first move the excess of the cells more than
+:data:`ROUND_OFF_EXCESS` over their room, then the rest: round-off's excess moves only itself.
+A field mirror-symmetric about a grid line then stays so, to round-off, unless round-off
+itself decides a branch (a ring's room within an ulp of what is left to pour, an excess within
+an ulp of the floor) (``tests/test_capacity.py``).
 
 Deficit. Negative C (round-off of the advection) is the same problem for ``D = -C`` with
 capacity 0, searched through the same fluid cells: the deficit ``max(-C_a, 0)`` is taken
@@ -87,6 +104,8 @@ from numba import njit
 from ..grid import Grid
 
 MAX_SCANS = 64
+ROUND_OFF_EXCESS = 1e-10  # of a cell: an excess this small is round-off's, moved after the others ("Ties")
+FRESH, CONTESTED = 1, 2  # marks of a cell of the ring being grown: reached once, reached by two clusters
 _NEIGHBOURS = ((1, 0), (-1, 0), (0, 1), (0, -1))
 _NEIGHBOURS_8 = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
@@ -103,11 +122,12 @@ def _first_over(C, kappa):
 
 
 @njit(cache=True)
-def _over_capacity(C, kappa, cells, seeds):
-    """The cells over capacity among ``cells``, in place into seeds in flat order; returns how many."""
+def _over_capacity(C, kappa, cells, seeds, floor):
+    """The cells more than ``floor`` over capacity among ``cells``, in place into seeds in flat
+    order; returns how many."""
     k = 0
     for a in cells:
-        if C[a] > kappa[a]:
+        if C[a] - kappa[a] > floor:
             seeds[k] = a
             k += 1
     seeds[:k].sort()
@@ -115,9 +135,9 @@ def _over_capacity(C, kappa, cells, seeds):
 
 
 @njit(cache=True)
-def _clusters(C, kappa, m, label, queue, seeds, pool, count):
-    """Step 1: label the 8-connected clusters of cells over capacity, pool their excess.
-    ``seeds``: all the cells over capacity, in flat order (the clusters' numbering); label
+def _clusters(C, kappa, m, label, queue, seeds, pool, count, floor):
+    """Step 1: label the 8-connected clusters of cells more than ``floor`` over capacity, pool
+    their excess. ``seeds``: all those cells, in flat order (the clusters' numbering); label
     must be -1 everywhere. Leaves the donors at the head of queue; returns (clusters, donors)."""
     n = C.size // m
     clusters = 0
@@ -140,7 +160,7 @@ def _clusters(C, kappa, m, label, queue, seeds, pool, count):
             for di, dj in _NEIGHBOURS_8:
                 ni, nj = p + di, q + dj
                 b = ni * m + nj
-                if 0 <= ni < n and 0 <= nj < m and label[b] < 0 and C[b] > kappa[b]:
+                if 0 <= ni < n and 0 <= nj < m and label[b] < 0 and C[b] - kappa[b] > floor:
                     label[b] = clusters
                     queue[tail] = b
                     tail += 1
@@ -149,36 +169,48 @@ def _clusters(C, kappa, m, label, queue, seeds, pool, count):
 
 
 @njit(cache=True)
-def _grow_ring(passable, m, label, queue, start, end, crossing_solid):
+def _grow_ring(passable, m, label, queue, start, end, crossing_solid, mark):
     """Step 2, one ring: append the cells next to ring queue[start:end] not reached yet (the
-    next ring), each labelled with the cluster it was reached from; returns the new end.
-    A pure-solid cell is reached (it may be a donor) but crossed only in ring 0, as a donor."""
+    next ring), each labelled with the cluster it was reached from; returns the new end. A cell
+    of the new ring another cluster reaches too is marked :data:`CONTESTED` (module docstring,
+    "Ties"): no cluster pours into it or grows through it. A pure-solid cell is reached (it may
+    be a donor) but crossed only in ring 0, as a donor."""
     n = passable.size // m
     tail = end
     for r in range(start, end):
         a = queue[r]
-        if not (crossing_solid or passable[a]):
+        if not (crossing_solid or passable[a]) or mark[a] == CONTESTED:
             continue
         i, j = a // m, a % m
         for di, dj in _NEIGHBOURS:
             ni, nj = i + di, j + dj
             b = ni * m + nj
-            if 0 <= ni < n and 0 <= nj < m and label[b] < 0:
+            if not (0 <= ni < n and 0 <= nj < m):
+                continue
+            if label[b] < 0:
                 label[b] = label[a]
+                mark[b] = FRESH
                 queue[tail] = b
                 tail += 1
+            elif mark[b] == FRESH and label[b] != label[a]:
+                mark[b] = CONTESTED
+    for r in range(end, tail):
+        if mark[queue[r]] == FRESH:
+            mark[queue[r]] = 0
     return tail
 
 
 @njit(cache=True)
-def _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring, left):
+def _pour_ring(
+    C, kappa, label, mark, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring, left
+):
     """Step 3, one ring queue[start:end]: each cluster fills its cells of the ring to capacity
     or, with too little left, in proportion to their room. Returns the volume still left and
     how many clusters with some left have cells in the ring (only they can reach further).
     in_ring must be False on entry, and is on return."""
     for r in range(start, end):
         a = queue[r]
-        room = kappa[a] - C[a]
+        room = kappa[a] - C[a] if mark[a] != CONTESTED else 0.0
         if room > 0.0:
             c = label[a]
             if ring_count[c] == 0:
@@ -187,7 +219,7 @@ def _pour_ring(C, kappa, label, queue, start, end, remaining, placed, ring_room,
             ring_count[c] += 1
     for r in range(start, end):
         a = queue[r]
-        room = kappa[a] - C[a]
+        room = kappa[a] - C[a] if mark[a] != CONTESTED else 0.0
         if room <= 0.0:
             continue
         c = label[a]
@@ -237,12 +269,12 @@ def _give(C, kappa, label, queue, donors, pool, count, placed, given):
 
 
 @njit(cache=True)
-def _scan(C, kappa, passable, m, max_radius, label, queue, seeds, seeded, pool, count):
+def _scan(C, kappa, passable, m, max_radius, label, mark, queue, seeds, seeded, pool, count, floor):
     """One scan (module docstring, steps 1-4), in place on the flat C, from the cells over
     capacity seeds[:seeded]. Returns the volume placed and the next scan's seeds in place (a
     cell the scan has not touched was not over capacity and still is not). label is -1
     everywhere on entry and on return."""
-    clusters, donors = _clusters(C, kappa, m, label, queue, seeds[:seeded], pool, count)
+    clusters, donors = _clusters(C, kappa, m, label, queue, seeds[:seeded], pool, count, floor)
     if clusters == 0:
         return 0.0, 0
     remaining = pool[:clusters].copy()
@@ -259,20 +291,34 @@ def _scan(C, kappa, passable, m, max_radius, label, queue, seeds, seeded, pool, 
     for d in range(max_radius):
         if not left > 0.0 or live == 0:
             break
-        tail = _grow_ring(passable, m, label, queue, start, end, d == 0)
+        tail = _grow_ring(passable, m, label, queue, start, end, d == 0, mark)
         if tail == end:
             break
         start, end = end, tail
         left, live = _pour_ring(
-            C, kappa, label, queue, start, end, remaining, placed, ring_room, ring_start, ring_count, in_ring, left
+            C,
+            kappa,
+            label,
+            mark,
+            queue,
+            start,
+            end,
+            remaining,
+            placed,
+            ring_room,
+            ring_start,
+            ring_count,
+            in_ring,
+            left,
         )
     _give(C, kappa, label, queue, donors, pool, count, placed, ring_room)  # ring_room: zero here
     touched = queue[:end]
     label[touched] = -1
+    mark[touched] = 0
     total = 0.0
     for c in range(clusters):
         total += placed[c]
-    return total, _over_capacity(C, kappa, touched, seeds)
+    return total, _over_capacity(C, kappa, touched, seeds, floor)
 
 
 @njit(cache=True)
@@ -285,17 +331,22 @@ def _spread(C, kappa, passable, max_radius, max_scans):
     if first < 0:
         return 0.0
     label = np.full(C.size, -1, dtype=np.int64)
+    mark = np.zeros(C.size, dtype=np.int8)
     queue = np.arange(C.size)  # before the first scan: the cells to look at, all of them
     seeds = np.empty(C.size, dtype=np.int64)
-    seeded = _over_capacity(flat_C, flat_kappa, queue[first:], seeds)
     pool = np.empty(C.size)
     count = np.empty(C.size, dtype=np.int64)
     moved = 0.0
-    for _ in range(max_scans):
-        step, seeded = _scan(flat_C, flat_kappa, flat_passable, m, max_radius, label, queue, seeds, seeded, pool, count)
-        moved += step
-        if step <= 0.0:
-            break
+    for floor in (ROUND_OFF_EXCESS, 0.0):  # the excess above round-off's first, then the rest
+        seeded = _over_capacity(flat_C, flat_kappa, queue[first:] if floor > 0.0 else queue, seeds, floor)
+        for _ in range(max_scans):
+            step, seeded = _scan(
+                flat_C, flat_kappa, flat_passable, m, max_radius, label, mark, queue, seeds, seeded, pool, count, floor
+            )
+            moved += step
+            if step <= 0.0:
+                break
+        queue[:] = np.arange(C.size)  # the next pass looks at every cell again
     return moved
 
 
