@@ -70,12 +70,7 @@ at ``t`` and the solid rasterised there; returns the drives' :class:`DriveForces
    together with ``e = 0`` and their friction cones (the rigid path's rule: no micro bounce,
    no sinking, a block held on a slope below its friction angle). Bodies already being driven
    enter with their current target, and the pairs being driven enter as contacts too. A resting
-   point where the outlines overlap (gap ``g < 0``) is held to separate at ``0.2 |g| / dt``
-   (:data:`PUSH_OUT_RATE`; :mod:`.friction`, "Overlap"): ``V*`` leaves out the fluid's forces
-   beyond buoyancy (drag, the pressure of the water between a body and its support), and a
-   resting body they push moves into its support by their ``dt²`` every step, which nothing
-   else undoes (the wedge of ``landslide-wedge`` sank 0.2 cell into its slope over 7 s
-   without it).
+   point where the outlines overlap by ``-g`` separates at ``0.2 (-g) / dt`` (:mod:`.friction`, "Overlap").
 5. *Drives*: each body whose velocity or spin changed gets a :class:`VolumeForcing` drive to
    its target ``V``, ``omega`` (a running drive is restarted with the new target): the
    tangential part of a contact (friction) and its spin are driven as the normal part is. The
@@ -437,22 +432,17 @@ class ContactModel:
             self.log.add(row, [body for body in (a, b) if 1 <= body <= state.n and forcing.is_driven(body)])
 
     def _impulses(self, V, omega, contacts: PointContacts, dt: float):
-        """:func:`~blockwave.bodies.collision.friction.resolve_point_contacts` (impacts one pair
-        at a time, then the resting contacts with their friction cones). Its exact resting LCP for
-        frictionless discs has no finiteness guarantee where a pile has more contacts than its
-        bodies have freedoms; there the points are solved together by projected Gauss-Seidel,
-        the impacts with their restitution, the slower ones with ``e = 0``."""
-        state = self.ensemble.state
+        """:func:`~blockwave.bodies.collision.friction.resolve_point_contacts` (impacts, then resting
+        contacts with their friction cones and overlaps' push-out). Where its exact LCP for frictionless
+        discs fails (a pile with more contacts than freedoms), projected Gauss-Seidel on all points."""
+        state, rest = self.ensemble.state, self.rest_speed(dt)
         push = PUSH_OUT_RATE * np.maximum(-contacts.gap, 0.0) / dt
         try:
-            return resolve_point_contacts(
-                state.mass, state.inertia, V, omega, contacts, self.rest_speed(dt), push_out=push
-            )
+            return resolve_point_contacts(state.mass, state.inertia, V, omega, contacts, rest, push_out=push)
         except RuntimeError:
             vn, _ = point_speeds(V, omega, contacts)
-            target = np.where(vn < -self.rest_speed(dt), -contacts.restitution * vn, push)
-            V_new, omega_new, _, _ = solve_points(state.mass, state.inertia, V, omega, contacts, target)
-            return V_new, omega_new, []
+            target = np.where(vn < -rest, -contacts.restitution * vn, push)
+            return solve_points(state.mass, state.inertia, V, omega, contacts, target)[:2] + ([],)
 
     def _prune_pairs(self) -> None:
         driven, n = self.forcing.driven, self.ensemble.state.n
