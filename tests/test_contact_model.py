@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from blockwave.bodies.collision.contact_model import ContactModel
+from blockwave.bodies.collision.contact_model import PUSH_OUT_RATE, ContactModel
 from blockwave.bodies.collision.face_forces import face_forces
 from blockwave.bodies.collision.log import COLLISION_COLUMNS
 from blockwave.bodies.ensemble import Ensemble
@@ -430,6 +430,30 @@ density = 2500.0
     assert np.abs(ensemble.state.X - X0).max() < 1e-12
     assert np.abs(ensemble.state.V).max() < 1e-12
     assert list(model.log) == []
+
+
+def test_a_resting_disc_pushed_by_a_force_the_prediction_leaves_out_does_not_sink():
+    """A disc on the floor under an extra 2 m/s² downwards that the model does not predict (the
+    fluid's forces beyond buoyancy): the resting contact holds it to the predicted motion, the extra
+    force moves it down by a dt² a step, and the overlap's push-out, 0.2 of the overlap a step,
+    holds it where the two balance, an overlap of a dt² / 0.2 (3.6e-5 m, 0.004 cell), to 1e-3 (the
+    drive's force is the rasterised disc's, 7e-5 off the exact mass's). Without the push-out it
+    would sink by a dt² every step, 0.36 cell over the 500 steps."""
+    extra = -2.0
+    ensemble, model = single_disc(0.3, 0.0505, 0.0, 0.0, g=-9.81, e=0.5)
+    t, overlaps = 0.0, []
+    for _ in range(500):
+        solid = ensemble.rasterise()
+        drive = model.forces(solid, DT, t)
+        state = ensemble.state
+        state.V = state.V + (model.accel + drive.body_force / state.mass[:, None]) * DT + [0.0, extra * DT]
+        state.move(DT)
+        model.after_step(DT, t + DT)
+        t += DT
+        overlaps.append(0.05 - ensemble.state.X[0, 1])
+    balance = -extra * DT**2 / PUSH_OUT_RATE
+    assert max(overlaps) <= balance * (1.0 + 1e-3)
+    assert overlaps[-1] == pytest.approx(balance, rel=1e-3)
 
 
 BOUNCE = """

@@ -148,6 +148,32 @@ def test_resting_points_leave_nothing_approaching_and_stay_in_the_cone():
     assert omega[0] == pytest.approx(0.0, abs=1e-10)
 
 
+def test_an_overlap_is_pushed_out_at_the_separating_speed_asked():
+    """A sliding box 1 mm into the floor, asked to separate at 0.2 m/s: both corners leave at
+    exactly that speed, and the kinetic friction of the larger normal impulse, mu_k m (0.2 + 0.01),
+    slows it. A frictionless disc 1 mm into the floor likewise, through the exact LCP."""
+    table = SolidTable.build([BOX])
+    bodies = RigidBodies.from_shapes([BOX], [[1.0, 0.049]], 2600.0, angles=[0.0])
+    bodies.V[:] = [[0.3, -0.01]]
+    contacts = outline_contacts(bodies, table, [[1, -3]], FLOOR, friction=[[0.5, 0.4]], gap_tol=1e-12)
+    assert len(contacts) == 2 and np.allclose(contacts.gap, -1e-3, atol=1e-12)
+    push = np.full(2, 0.2)
+    V, omega, impacts = resolve_point_contacts(
+        bodies.mass, bodies.inertia, bodies.V, bodies.omega, contacts, 0.02, push_out=push
+    )
+    vn, _ = point_speeds(V, omega, contacts)
+    assert impacts == []
+    np.testing.assert_allclose(vn, 0.2, atol=1e-12)
+    assert V[0, 0] == pytest.approx(0.3 - 0.4 * 0.21, abs=1e-12)
+    disc = Disc(0.05)
+    bodies = RigidBodies.from_shapes([disc], [[1.0, 0.049]], 2600.0, angles=[0.0])
+    bodies.V[:] = [[0.0, -0.01]]
+    contacts = outline_contacts(bodies, SolidTable.build([disc]), [[1, -3]], FLOOR, gap_tol=1e-12)
+    masses = bodies.mass, bodies.inertia
+    V, _, _ = resolve_point_contacts(*masses, bodies.V, bodies.omega, contacts, 0.02, push_out=[0.2])
+    np.testing.assert_allclose(V[0], [0.0, 0.2], atol=1e-12)
+
+
 def test_an_over_determined_stack_is_held_at_rest():
     """Box 3 lies across boxes 1 and 2 on the floor: four points for its three freedoms, so its
     normal impulses are not unique and only the velocities are. A step's gravity kick g dt is taken
