@@ -70,7 +70,7 @@ at ``t`` and the solid rasterised there; returns the drives' :class:`DriveForces
    together with ``e = 0`` and their friction cones (the rigid path's rule: no micro bounce,
    no sinking, a block held on a slope below its friction angle). Bodies already being driven
    enter with their current target, and the pairs being driven enter as contacts too. A resting
-   point where the outlines overlap by ``-g`` separates at ``0.2 (-g) / dt`` (:mod:`.friction`, "Overlap").
+   point overlapping by ``-g`` separates at ``min(0.2 (-g) / dt, rest_speed)`` (:mod:`.friction`, "Overlap").
 5. *Drives*: each body whose velocity or spin changed gets a :class:`VolumeForcing` drive to
    its target ``V``, ``omega`` (a running drive is restarted with the new target): the
    tangential part of a contact (friction) and its spin are driven as the normal part is. The
@@ -131,7 +131,7 @@ from blockwave.case.friction import body_friction
 from blockwave.grid import Grid
 
 REST_FACTOR = 2.0  # resting below 2 |g| dt, the rigid path's rule
-PUSH_OUT_RATE = 0.2  # the share of a resting contact's overlap its drive removes in a step (Baumgarte; Catto's 0.2)
+PUSH_OUT_RATE = 0.2  # the share of a resting contact's overlap removed in a step, at most at the rest speed (Baumgarte)
 # Closing speeds below 1e-6 of the case's speed scale are round-off of the flow solve, not
 # an approach; below 1e-3 of it they are too slow to be an impact worth a log row and are
 # resting (driven to zero normal speed) even without gravity.
@@ -436,7 +436,7 @@ class ContactModel:
         contacts with their friction cones and overlaps' push-out). Where its exact LCP for frictionless
         discs fails (a pile with more contacts than freedoms), projected Gauss-Seidel on all points."""
         state, rest = self.ensemble.state, self.rest_speed(dt)
-        push = PUSH_OUT_RATE * np.maximum(-contacts.gap, 0.0) / dt
+        push = np.minimum(PUSH_OUT_RATE * np.maximum(-contacts.gap, 0.0) / dt, rest)
         try:
             return resolve_point_contacts(state.mass, state.inertia, V, omega, contacts, rest, push_out=push)
         except RuntimeError:

@@ -54,7 +54,9 @@ Overlap. A resting point the outlines overlap at may be given a separating speed
 (``push_out``): it is held to ``v_n+ >= s`` instead of ``v_n+ >= 0``, so that an overlap the
 velocities alone would keep is removed over a few steps (J. Baumgarte 1972, Comput. Methods
 Appl. Mech. Eng. 1, 1-16, the velocity-level stabilisation of a position constraint; Catto
-2005 likewise; the CFD loop asks ``s = 0.2 (-g) / dt`` for an overlap ``-g``). The loop needs it:
+2005 likewise; the CFD loop asks ``s = 0.2 (-g) / dt`` for an overlap ``-g``, at most the rest
+speed, so that an overlap is undone as a resting contact, never as an impact: a pile's 0.3-cell
+overlaps pushed apart at 1 m/s drive its penalised blocks beyond rigidity). The loop needs it:
 its predicted motion ``V*`` leaves out the fluid's forces beyond buoyancy (drag, the pressure of
 the water between a body and its support), and a resting body they push moves into its support
 by their ``dt²`` every step, which nothing else undoes (the wedge of ``landslide-wedge`` sank 0.2
