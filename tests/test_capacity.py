@@ -156,6 +156,28 @@ def test_round_off_excess_moves_only_itself():
     assert new[[1, 8], 1] == pytest.approx([1.0, 1.0], abs=1e-13)  # the donors' excess fills the room next door
 
 
+def test_a_sealed_cells_round_off_trace_does_not_open_it():
+    """A donor with two ways to room two cells away: up through a full cell, or sideways through a
+    sealed cell, which is crossed only while it holds water. With 1e-13 of water in it (round-off of
+    the advection, on one side of a disc and not on the other) it must stay shut: the excess all goes
+    up, as with the sealed cell dry (crossed, it would split the excess between the two rooms)."""
+    grid = Grid(3, 3, 0.3, 0.3)
+    kappa = np.zeros((3, 3))
+    C = np.zeros((3, 3))
+    kappa[0, 0], C[0, 0] = 0.5, 0.6  # the donor: excess 0.1
+    kappa[1, 0] = 0.5  # the sealed cell
+    kappa[2, 0] = 1.0  # room beyond it
+    kappa[0, 1], C[0, 1] = 1.0, 1.0  # a full cell above the donor
+    kappa[0, 2] = 1.0  # room above that
+    sealed = np.zeros((3, 3), dtype=bool)
+    sealed[1, 0] = True
+    dry, _ = redistribute_excess(C, kappa, grid, sealed=sealed)
+    C[1, 0] = 1e-13
+    trace, _ = redistribute_excess(C, kappa, grid, sealed=sealed)
+    assert dry[0, 2] == pytest.approx(0.1, abs=1e-15) and dry[2, 0] == 0.0
+    assert trace[0, 2] == pytest.approx(0.1, abs=1e-12) and trace[2, 0] <= 1e-12
+
+
 def test_input_is_untouched_and_shapes_checked():
     C = np.full((GRID.nx, GRID.ny), 0.5)
     kappa = np.full_like(C, 0.25)

@@ -87,7 +87,9 @@ of the water onto the body, on its leading side, where no water round it bears i
 disc, neutral in sway and roll, then drifts sideways and rolls ever faster (docs/
 measurements.md, "Floating at rest"). So with ``sealed`` such a cell has room
 ``min(kappa, C)``: it gives its excess, takes none, and the excess goes to the fluid beside
-it, the free surface.
+it, the free surface. One that holds no more than round-off's trace (:data:`ROUND_OFF_EXCESS`)
+has none: the search crosses it only while it holds water, and 1e-13 of it on one side of a body
+and none on the other would open a path on one side only ("Ties").
 
 Sources. The same idea, a conservative hand-over of what a small or over-full cut cell
 cannot hold to its neighbours, is the redistribution of Chern & Colella (1987, LLNL report
@@ -386,12 +388,12 @@ def redistribute_excess(
     stays, see :func:`excess_volume`. Deficits (C < 0) are filled from neighbours
     holding water and are not counted in ``moved_volume``. The free room of the ``sealed`` cells
     (a mask, e.g. the bodies' rigid cells) takes no water: they give their excess and are
-    crossed only while they hold water (module docstring, "Sealed cells").
+    crossed only while they hold more than round-off's trace (module docstring, "Sealed cells").
     """
     C = np.asarray(C, dtype=np.float64)
     kappa = np.clip(np.asarray(capacity, dtype=np.float64), 0.0, 1.0)
-    if sealed is not None:
-        kappa = np.where(sealed, np.minimum(kappa, np.maximum(C, 0.0)), kappa)
+    if sealed is not None:  # round-off's trace of water does not open a sealed cell ("Ties")
+        kappa = np.where(sealed, np.where(C > ROUND_OFF_EXCESS, np.minimum(kappa, C), 0.0), kappa)
     if C.shape != (grid.nx, grid.ny) or kappa.shape != C.shape:
         raise ValueError(f"C {C.shape} and capacity {kappa.shape} must both be {(grid.nx, grid.ny)}")
     if max_radius is None:
