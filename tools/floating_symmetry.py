@@ -3,8 +3,9 @@ does the fluid push the disc on when it is moved a little sideways?
 
 Two measurements a floating body at rest depends on, with the set-ups of the tools beside this one.
 
-``asymmetry``: the disc of ``tools/floating_equilibrium.py`` (1 m tank, 0.5 m absorbing zones, the
-disc at the tank's middle, a grid line) released ``--lift`` sizes above its draft. The problem is
+``asymmetry``: the disc (``--ratio`` of the water's density) of ``tools/floating_equilibrium.py``
+(1 m tank, 0.5 m absorbing zones, the disc at the tank's middle, a grid line) released ``--lift``
+sizes above its draft. The problem is
 mirror-symmetric about that line, so u(x) = −u(−x), v(x) = v(−x) and C(x) = C(−x) hold for the
 exact solution; printed per step, the largest departure from them after each stage of the step:
 the flow step (predictor and projections), the VOF advection and the redistribution of
@@ -17,7 +18,7 @@ three steps, ``F = m U / t``, and ``k = F / offset``. A floating disc is neutral
 k > 0 pushes it further off, a negative stiffness that makes its sway grow at √(k/m'), m' the
 disc's mass with its added mass.
 
-    python tools/floating_symmetry.py asymmetry --end 0.3 [--depth 0.305]
+    python tools/floating_symmetry.py asymmetry --end 0.3 [--ratio 0.5] [--depth 0.305]
     python tools/floating_symmetry.py stiffness --offset 1e-4 [--depth 0.155]
 """
 
@@ -50,7 +51,9 @@ def water_gap(water):
 
 def asymmetry(args) -> None:
     floating_equilibrium.DEPTH = args.depth
-    case = floating_equilibrium.floating_case(0.5, 10, "projection", args.end, 0.002, lift=args.lift, absorbing=0.5)
+    case = floating_equilibrium.floating_case(
+        args.ratio, 10, "projection", args.end, 0.002, lift=args.lift, absorbing=0.5
+    )
     simulation = Simulation(case, out_dir=tempfile.mkdtemp(), quiet=True)
     rows = []
     redistribute = simulation_module.redistribute_excess
@@ -94,6 +97,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     first = sub.add_parser("asymmetry", help="mirror asymmetry per stage of a lifted disc's steps")
+    first.add_argument("--ratio", type=float, default=0.5, help="the disc's density over the water's")
     first.add_argument("--end", type=float, default=0.3, help="s simulated")
     first.add_argument("--lift", type=float, default=0.1, help="release height above the draft, in sizes D")
     first.add_argument("--depth", type=float, default=floating_equilibrium.DEPTH, help="m of still water")
