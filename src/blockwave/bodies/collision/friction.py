@@ -59,9 +59,9 @@ speed, so that an overlap is undone as a resting contact, never as an impact: a 
 overlaps pushed apart at 1 m/s drive its penalised blocks beyond rigidity). The loop needs it:
 its predicted motion ``V*`` leaves out the fluid's forces beyond buoyancy (drag, the pressure of
 the water between a body and its support), and a resting body they push moves into its support
-by their ``dt²`` every step, which nothing else undoes (the wedge of ``landslide-wedge`` sank 0.2
-cell into its slope over 7 s without it, docs/measurements.md). Only the resting solve takes
-it: an impact's restitution already separates the pair.
+by their ``dt²`` every step, which nothing else undoes (docs/measurements.md, "Resting overlaps
+pushed out, and the symmetric redistribution on main"). Only the resting solve takes it: an
+impact's restitution already separates the pair.
 """
 
 from __future__ import annotations
