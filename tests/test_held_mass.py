@@ -10,22 +10,23 @@ import pytest
 from scipy.optimize import brentq
 
 from blockwave.case import Case
-from blockwave.held_mass import held_materials
+from blockwave.held_mass import half_densities, held_materials
 from blockwave.materials import mix
 from blockwave.simulation import Simulation
 
 RADIUS, DEPTH, WATER, AIR, G = 0.05, 0.15, 1000.0, 1.2, 9.81
 
 
+def segment_area(d: float) -> float:
+    """The area of the disc's segment below a chord at height ``d`` above its bottom."""
+    r = RADIUS
+    return r**2 * math.acos((r - d) / r) - (r - d) * math.sqrt(max(2 * r * d - d**2, 0.0))
+
+
 def archimedes_centre(ratio: float) -> float:
     """The centre height of a disc of density ``ratio`` ρ_w floating in still water DEPTH deep."""
-    r = RADIUS
-
-    def segment(d):
-        return r**2 * math.acos((r - d) / r) - (r - d) * math.sqrt(max(2 * r * d - d**2, 0.0))
-
-    buoyant = (ratio * WATER - AIR) / (WATER - AIR) * math.pi * r**2
-    return DEPTH + r - brentq(lambda d: segment(d) - buoyant, 0.0, 2 * r, xtol=1e-14)
+    buoyant = (ratio * WATER - AIR) / (WATER - AIR) * math.pi * RADIUS**2
+    return DEPTH + RADIUS - brentq(lambda d: segment_area(d) - buoyant, 0.0, 2 * RADIUS, xtol=1e-14)
 
 
 def floating_disc(ratio: float, bodies: bool = True, end: float = 0.02) -> Simulation:
@@ -50,6 +51,38 @@ def both(simulation: Simulation):
     """The mixed and the held materials of the simulation's present state."""
     arguments = (simulation.grid, simulation.state.water, simulation.air, simulation.water, simulation.solid)
     return mix(*arguments, simulation.walls), held_materials(*arguments, simulation.walls)
+
+
+def halves_of(water, share, lower, own=False):
+    """(ρ_lo, ρ_hi) of one cell; ρ_g given as -1 to tell where it is kept."""
+    cell = lambda value: np.full((1, 1), value, dtype=np.float64)  # noqa: E731
+    low, high = half_densities(
+        cell(water), cell(share), cell(lower), cell(0.0), np.full((1, 1), own), cell(-1.0), AIR, WATER
+    )
+    return low[0, 0], high[0, 0]
+
+
+def test_a_cut_cells_water_lies_in_its_lower_half_first():
+    """φ = 0.4, the same in both halves (room 0.3 each): water 0.2 fills 2/3 of the lower half's
+    room, none of the upper; water 0.45 fills the lower and half the upper."""
+    low, high = halves_of(0.2, 0.4, 0.4)
+    assert low == pytest.approx((0.2 * WATER + 0.1 * AIR) / 0.3, rel=1e-14) and high == pytest.approx(AIR, rel=1e-14)
+    low, high = halves_of(0.45, 0.4, 0.4)
+    assert low == pytest.approx(WATER, rel=1e-14) and high == pytest.approx(0.5 * (WATER + AIR), rel=1e-14)
+
+
+def test_each_half_has_the_room_the_outline_leaves_it():
+    """A disc's bottom in the upper half (φ = 0.3: lower half 0.1, upper 0.5; rooms 0.45 and 0.25):
+    water 0.5 fills the lower half and a fifth of the upper's room."""
+    low, high = halves_of(0.5, 0.3, 0.1)
+    assert low == pytest.approx(WATER, rel=1e-14)
+    assert high == pytest.approx((0.05 * WATER + 0.2 * AIR) / 0.25, rel=1e-14)
+
+
+def test_a_full_half_a_sliver_and_a_rigid_cell_keep_the_cells_fluid_density():
+    assert halves_of(0.4, 0.5, 1.0)[0] == -1.0  # lower half all body
+    assert halves_of(0.5, 4e-17, 4e-17) == (-1.0, -1.0)  # a side on the grid line
+    assert halves_of(0.1, 0.4, 0.4, own=True) == (-1.0, -1.0)
 
 
 def test_without_bodies_the_face_densities_are_the_mixed_ones():
@@ -105,3 +138,41 @@ def test_a_disc_of_half_the_waters_density_does_not_drift_from_noise():
     simulation.state.u = simulation.state.u + noise
     simulation.run()
     assert max(np.abs(simulation.state.u).max(), np.abs(simulation.state.v).max()) < 1e-3
+
+
+@pytest.mark.slow
+def test_a_disc_released_above_its_draft_comes_to_rest():
+    """A disc of 0.5 ρ_w released 0.1 D above its draft at 10 cells per diameter, the surface on a
+    grid line, in a 1 m tank of water 0.3 m deep with 0.5 m absorbing zones at its ends (the tank
+    of tools/floating_equilibrium.py), 5 s (about 20 s of wall time): its largest speed over the
+    fifth second below 1 mm/s (measured 3.3e-4 m/s, decaying to 4e-6 by 7 s; with the cut cells'
+    whole-cell fluid density on their y-faces it heaves on at 3.5e-3 m/s from 2 s on)."""
+    draft = brentq(lambda d: segment_area(d) - (0.5 * WATER - AIR) / (WATER - AIR) * math.pi * RADIUS**2, 0.0, 0.1)
+    depth, width = 0.3, 2.0
+    case = Case.from_dict(
+        {
+            "name": "released-disc",
+            "domain": {"size": [width, 0.6], "cells": [200, 60]},
+            "boundary": {"left": "no-slip", "right": "no-slip", "bottom": "no-slip", "top": "open"},
+            "water": {"region": f"y < {depth}"},
+            "time": {"end": 5.0, "cfl": 0.3, "dt_max": 0.002},
+            "solver": {"scheme": "projection"},
+            "absorbing": {"left": 0.5, "right": 0.5, "level": depth},
+            "body": [
+                {
+                    "shape": "disc",
+                    "radius": RADIUS,
+                    "center": [width / 2, depth + RADIUS - draft + 0.2 * RADIUS],
+                    "density": 0.5 * WATER,
+                }
+            ],
+            "output": {"every": 5.0, "fields": False},
+        }
+    )
+    simulation = Simulation(case, quiet=True)
+    speeds = []
+    while simulation.state.t < 5.0 * (1 - 1e-12):
+        simulation.advance(simulation.next_dt())
+        if simulation.state.t >= 4.0:
+            speeds.append(float(np.hypot(*simulation.ensemble.state.V[0])))
+    assert max(speeds) < 1e-3

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from blockwave.bodies.rasterise import accumulate_fraction, rasterise, solid_fraction
+from blockwave.bodies.rasterise import accumulate_fraction, lower_halves, rasterise, solid_fraction
 from blockwave.bodies.shapes import Disc, Placement, Polygon
 from blockwave.grid import Grid
 from test_shapes import (
@@ -181,3 +181,34 @@ def test_overlapping_bodies_cap_cs_and_largest_fraction_owns_the_cell():
     np.testing.assert_array_equal(ident, owner)
     with pytest.raises(ValueError, match="rule"):
         rasterise(bodies, grid, rule="nearest")
+
+
+# --------------------------------------------------------------------- lower halves
+
+
+@EXAMPLES
+@given(placed_on_grid(any_shape))
+def test_the_lower_halves_and_the_cells_make_the_upper_halves_a_fraction(case):
+    """The lower half's share and the cell's give the upper half's, 2 φ − φ_lo, in [0, 1] to the
+    1e-12 of the summed areas (each a few roundings of the body's size)."""
+    shape, centre, angle, grid = case
+    cs, _, _ = rasterise([Placement(shape, centre, angle)], grid)
+    lower = lower_halves([Placement(shape, centre, angle)], grid)
+    upper = 2.0 * cs - lower
+    assert np.all((lower >= 0.0) & (lower <= 1.0))
+    assert upper.min() >= -1e-12 and upper.max() <= 1.0 + 1e-12
+
+
+def test_a_box_edge_across_the_cells_lower_halves():
+    """A box whose top lies a quarter of a cell above the rows' floor: its top row's lower halves
+    half full, exactly, the upper halves empty; below it full; a disc's bottom row is fuller above."""
+    grid = Grid(8, 8, 1.0, 1.0)
+    box = Placement(Polygon.rectangle(0.5, 0.28125), (0.5, 0.265625))  # from y = 0.125 to 0.40625
+    lower = lower_halves([box], grid)
+    cs, _, _ = rasterise([box], grid)
+    np.testing.assert_allclose(lower[2:6, 1:3], 1.0, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(lower[2:6, 3], 0.5, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(cs[2:6, 3], 0.25, rtol=0, atol=1e-15)
+    disc = Placement(Disc(0.3), (0.5, 0.55))  # bottom at y = 0.25: row 2 cut from its top
+    lower, cs = lower_halves([disc], grid), rasterise([disc], grid)[0]
+    assert np.all(lower[3:5, 2] < cs[3:5, 2])

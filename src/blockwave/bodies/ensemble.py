@@ -45,7 +45,7 @@ from .deformation import deformation
 from .footprint import Footprint, face_fractions, rigid_motion
 from .loads import momentum_balance_force
 from .penalty import DEFORMATION_TOLERANCE, START_RATIO, PenaltyViscosity
-from .rasterise import rasterise
+from .rasterise import lower_halves, rasterise
 from .rigid import RigidBodies
 from .shapes import Disc, Placement, Polygon
 from .solids import SolidField, obstacle_fraction, owners, solid_properties
@@ -159,16 +159,19 @@ class Ensemble:
         field every call: its arrays are shared, read them only)."""
         if not self.count:
             return self._fixed_solids
-        _, ident, footprints = rasterise(self.placements(), self.grid)
-        return self._solid_field(ident, footprints)
+        placements = self.placements()
+        _, ident, footprints = rasterise(placements, self.grid)
+        return self._solid_field(ident, footprints, lower_halves(placements, self.grid))
 
-    def _solid_field(self, body_ident: np.ndarray, footprints: list[Footprint]) -> SolidField:
+    def _solid_field(self, body_ident: np.ndarray, footprints: list[Footprint], lower=None) -> SolidField:
         """The bodies' ``footprints`` and identification array combined with the obstacles."""
         cs, rho_sum, mu_sum = solid_properties(self.grid, footprints, self.density, self.penalty.viscosity)
         ident = np.where(self._obstacle_cells, self._obstacle_ids, body_ident)
         fraction = np.minimum(cs + self._obstacle_fraction, 1.0)
         owner = owners(cs.shape, footprints)
-        return SolidField(fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints, owner, self.held)
+        return SolidField(
+            fraction, cs, rho_sum, mu_sum, self._obstacle_fraction, ident, footprints, owner, self.held, lower
+        )
 
     def give_motion_to_faces(self, u: np.ndarray, v: np.ndarray, solid: SolidField, rho_u, rho_v, rigid=None) -> None:
         """Give each body's velocity and spin to its mass on every face it touches, in place:

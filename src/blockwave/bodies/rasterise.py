@@ -35,6 +35,10 @@ Identification array (``ident``, int32, 0 = no body, body ``k`` of the list = ``
 
 In both rules a tie goes to the lower id. ``Cs`` is the sum of the bodies' fractions,
 capped at 1 where bodies overlap.
+
+Lower halves (:func:`lower_halves`): the bodies' share of each cell's lower half
+``[x_i, x_{i+1}] x [y_j, y_j + dy/2]``, the same exact fractions on a grid of twice the rows;
+:mod:`blockwave.held_mass` reads the height of the water in a cell a body cuts from it.
 """
 
 from __future__ import annotations
@@ -51,7 +55,7 @@ from ..materials import HELD_FRACTION
 from .footprint import Footprint
 from .shapes import Disc, Placement, Polygon
 
-__all__ = ["IDENT_RULES", "solid_fraction", "accumulate_fraction", "rasterise"]
+__all__ = ["IDENT_RULES", "solid_fraction", "accumulate_fraction", "rasterise", "lower_halves"]
 
 IDENT_RULES = ("fraction", "centre")
 _INSIDE, _OUTSIDE, _CUT = 1, -1, 0
@@ -267,3 +271,13 @@ def _claim(ident, owner_fraction, footprint: Footprint, eligible, body_id: int) 
     wins = eligible & (footprint.values > owner_fraction[window])
     ident[window][wins] = body_id
     owner_fraction[window][wins] = footprint.values[wins]
+
+
+def lower_halves(bodies: Sequence[Placement], grid: Grid) -> np.ndarray:
+    """(nx, ny) the bodies' summed fractions of each cell's lower half (module docstring), capped
+    at 1."""
+    halves = Grid(grid.nx, 2 * grid.ny, grid.lx, grid.ly)
+    out = np.zeros((grid.nx, 2 * grid.ny))
+    for body in bodies:
+        accumulate_fraction(out, body.shape, body.center, body.angle, halves)
+    return np.minimum(out[:, 0::2], 1.0)

@@ -46,6 +46,7 @@ class SolidField:
     footprints: list[Footprint]  # moving bodies only, id k+1 at index k
     owner: np.ndarray | None = None  # (nx, ny) int32: id of the body with most of the cell, 0 none
     held: np.ndarray | None = None  # (n,) bool: body k + 1 held in place (motion = "held"), None: none
+    lower: np.ndarray | None = None  # (nx, ny) Σ φ of moving bodies in each cell's lower half, None: as ``bodies``
 
     @cached_property
     def room(self) -> np.ndarray:
