@@ -144,7 +144,7 @@ def test_a_disc_of_half_the_waters_density_does_not_drift_from_noise():
 def test_a_disc_released_above_its_draft_comes_to_rest():
     """A disc of 0.5 ρ_w released 0.1 D above its draft at 10 cells per diameter, the surface on a
     grid line, in a 1 m tank of water 0.3 m deep with 0.5 m absorbing zones at its ends (the tank
-    of tools/floating_equilibrium.py), 5 s (about 20 s of wall time): its largest speed over the
+    of `blockwave validate floating`), 5 s (about 20 s of wall time): its largest speed over the
     fifth second below 1 mm/s (measured 3.3e-4 m/s, decaying to 4e-6 by 7 s; with the cut cells'
     whole-cell fluid density on their y-faces it heaves on at 3.5e-3 m/s from 2 s on)."""
     draft = brentq(lambda d: segment_area(d) - (0.5 * WATER - AIR) / (WATER - AIR) * math.pi * RADIUS**2, 0.0, 0.1)

@@ -146,7 +146,7 @@ def test_released_disc_accelerates_with_its_added_mass(ratio):
     assert abs(fine) < abs(coarse)
 
 
-TANK_WIDTH, TANK_DEPTH = 1.0, 0.3  # m: the floating bodies' tank (tools/floating_equilibrium.py)
+TANK_WIDTH, TANK_DEPTH = 1.0, 0.3  # m: the floating bodies' tank (blockwave.validation.floating)
 
 
 def floating(body: dict, bottom: float, cells_per_diameter: int, end: float, half_width: float, dt_max: float):

@@ -18,7 +18,7 @@ import numpy as np
 
 from blockwave.case import Case
 from blockwave.simulation import Simulation
-from floating_equilibrium import RADIUS, RHO_WATER, archimedes_draft  # tools/, beside this script
+from blockwave.validation.floating import RADIUS, RHO_WATER, archimedes_draft
 
 WIDTH, HEIGHT = 0.4, 0.3  # m: the small tank of tests/test_held_mass.py
 

@@ -3,7 +3,7 @@ does the fluid push the disc on when it is moved a little sideways?
 
 Two measurements a floating body at rest depends on, with the set-ups of the tools beside this one.
 
-``asymmetry``: the disc (``--ratio`` of the water's density) of ``tools/floating_equilibrium.py``
+``asymmetry``: the disc (``--ratio`` of the water's density) of ``blockwave validate floating``
 (1 m tank, 0.5 m absorbing zones, the disc at the tank's middle, a grid line) released ``--lift``
 sizes above its draft. The problem is
 mirror-symmetric about that line, so u(x) = −u(−x), v(x) = v(−x) and C(x) = C(−x) hold for the
@@ -31,9 +31,9 @@ import tempfile
 import numpy as np
 
 import blockwave.simulation as simulation_module
-import floating_equilibrium  # tools/, beside this script
 from blockwave.case import Case
 from blockwave.simulation import Simulation
+from blockwave.validation import floating
 from floating_sway import sway_case
 
 STEPS = 3  # steps over which the stiffness's force is taken
@@ -50,10 +50,8 @@ def water_gap(water):
 
 
 def asymmetry(args) -> None:
-    floating_equilibrium.DEPTH = args.depth
-    case = floating_equilibrium.floating_case(
-        args.ratio, 10, "projection", args.end, 0.002, lift=args.lift, absorbing=0.5
-    )
+    floating.DEPTH = args.depth
+    case = floating.floating_case(args.ratio, 10, "projection", args.end, 0.002, lift=args.lift, absorbing=0.5)
     simulation = Simulation(case, out_dir=tempfile.mkdtemp(), quiet=True)
     rows = []
     redistribute = simulation_module.redistribute_excess
@@ -87,7 +85,7 @@ def stiffness(args) -> None:
     simulation = Simulation(Case.from_dict(table), out_dir=tempfile.mkdtemp(), quiet=True)
     for _ in range(STEPS):
         simulation.advance(simulation.next_dt())
-    mass = 0.5 * floating_equilibrium.RHO_WATER * math.pi * floating_equilibrium.RADIUS**2
+    mass = 0.5 * floating.RHO_WATER * math.pi * floating.RADIUS**2
     push = mass * simulation.ensemble.state.V[0, 0] / simulation.state.t
     stiff = push / args.offset
     print(f"offset {args.offset:.2e} m, depth {args.depth} m: F = {push:+.3e} N/m, k = F/offset = {stiff:+.3f} N/m²")
@@ -100,7 +98,7 @@ def main(argv=None) -> int:
     first.add_argument("--ratio", type=float, default=0.5, help="the disc's density over the water's")
     first.add_argument("--end", type=float, default=0.3, help="s simulated")
     first.add_argument("--lift", type=float, default=0.1, help="release height above the draft, in sizes D")
-    first.add_argument("--depth", type=float, default=floating_equilibrium.DEPTH, help="m of still water")
+    first.add_argument("--depth", type=float, default=floating.DEPTH, help="m of still water")
     second = sub.add_parser("stiffness", help="the sideways push on a disc moved off the mirror position")
     second.add_argument("--offset", type=float, default=1e-4, help="m sideways")
     second.add_argument("--depth", type=float, default=0.15, help="m of still water")

@@ -14,6 +14,7 @@ VALIDATIONS = {
     "two-disc": "two_disc",  # the paper's Fig. 5 sweep: two discs colliding in air
     "dfg-cylinder": "dfg_cylinder",  # Schäfer & Turek's DFG 2D-1 channel: drag, lift, pressure drop
     "cylinder-wake": "cylinder_wake",  # Schäfer & Turek's DFG 2D-2 at Re = 100: Strouhal number, peak drag and lift
+    "floating": "floating",  # floating discs and boxes: Archimedes' draft, coming to rest
     "falling-disc": "falling_disc",  # Glowinski et al.'s sedimentation of a disc
     "water-entry": "water_entry",  # a disc dropped into water; Greenhow & Lin's cylinder entry
     "landslide-wedge": "landslide_wedge",  # a wedge sliding into water against frictionless motion

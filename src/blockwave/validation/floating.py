@@ -18,10 +18,12 @@ the heave period T (twice the mean time between the vertical velocity's first si
 and, for the half-submerged disc, the linear estimate with its high-frequency added mass,
 the largest |V| of the body and the largest fluid speed over the last second, the largest
 |V| from ``--periods`` heave periods (20 T) to the end (nan when the run is shorter), and the
-water volume error.
+water volume error. It passes when every draft is within 2 % of D of Archimedes' at fewer than 20
+cells per diameter (1 % from 20), every |V| after 20 T below 1 mm/s (where the run reaches 20 T) and
+every water volume error within 1e-10.
 
-    python tools/floating_equilibrium.py --ratios 0.1 0.3 0.5 0.7 0.9 --cells-per-diameter 10 \
-        --scheme projection --end 18
+    blockwave validate floating --shape disc --ratios 0.1 0.3 0.5 0.7 0.9 --cells-per-diameter 10 \
+        --scheme projection --lift 0.1 --absorbing 0.5 --end 18
 """
 
 from __future__ import annotations
@@ -34,9 +36,9 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from blockwave.case import Case
-from blockwave.output.gauges import column_heights
-from blockwave.simulation import Simulation
+from ..case import Case
+from ..output.gauges import column_heights
+from ..simulation import Simulation
 
 RADIUS, DEPTH, WIDTH, HEIGHT = 0.05, 0.3, 1.0, 0.6  # m
 RHO_WATER, RHO_AIR, G = 1000.0, 1.2, 9.81
@@ -47,6 +49,8 @@ LAST = 1.0  # s at the end over which the draft is averaged and the motion measu
 PERIODS = 20  # heave periods after which the body should be at rest
 HEAVE_FLOOR = 1e-3  # of the largest heave speed: below it the heave has ended
 HEAVE_CROSSINGS = 7  # sign changes of the heave velocity the period is taken over (three periods)
+REST_SPEED = 1e-3  # m/s: a body's largest speed after PERIODS heave periods, at most
+VOLUME_ERROR = 1e-10  # relative water volume error, at most
 
 
 def segment_area(draft: float, radius: float = RADIUS) -> float:
@@ -241,8 +245,15 @@ def main(argv=None) -> int:
             )
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "floating-equilibrium.json").write_text(json.dumps(rows, indent=2))
-    return 0
+    return 0 if all(passes(row) for row in rows) else 1
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+def passes(row: dict) -> bool:
+    """The module docstring's bounds on one run."""
+    draft_bound = 0.01 if row["cells_per_diameter"] >= 20 else 0.02
+    late = row["body_speed_after_periods"]
+    return (
+        abs(row["error_over_diameter"]) <= draft_bound
+        and (math.isnan(late) or late < REST_SPEED)
+        and abs(row["water_volume_error"]) <= VOLUME_ERROR
+    )
