@@ -109,8 +109,8 @@ def fluid_density(water, bodies, obstacle, own, rho_c, rho_air, rho_water):
 
 @njit(cache=True)
 def half_densities(water, bodies, lower, obstacle, own, rho_g, rho_air, rho_water):
-    """The fluid densities of the cells' lower and upper halves: a cut cell's (``rho_g`` differs
-    from ``rho_c``, the body's share above ``FULL_CELL``) water at the bottom of its room, each
+    """The fluid densities of the cells' lower and upper halves: a cut cell's (not ``own``, the
+    bodies' share more than ``FULL_CELL`` and less than ``1 − FULL_CELL``) water at the bottom of its room, each
     half's room from the bodies' share of it (``lower`` of the lower half, ``2 φ − lower`` of the
     upper); ``rho_g`` elsewhere and in a half the bodies fill."""
     low, high = rho_g.copy(), rho_g.copy()
@@ -174,8 +174,9 @@ def _body_budgets(rho_f, rho_c, rho_before, rho_after, rigid, owner, axis, lost,
 
 @njit(cache=True)
 def _weighed_faces(rho_f, rho_c, rho_g, rho_before, rho_after, rigid, owner, axis, scale, carries):
-    """The faces' densities: ``ρ_f`` times its body's ``scale`` on a held face, the mean of ``ρ_g``
-    on a fluid face (``ρ_c`` for the cells of a body that ``carries`` nothing)."""
+    """The faces' densities: ``ρ_f`` times its body's ``scale`` on a held face, on a fluid face next
+    to a cut cell the mean of ``rho_before`` of the cell before it and ``rho_after`` of the cell
+    after it (``ρ_c`` for the cells of a body that ``carries`` nothing)."""
     out = rho_f.copy()
     cells = rho_c.shape[axis]
     for i in range(rho_f.shape[0]):
