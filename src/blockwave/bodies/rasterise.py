@@ -38,7 +38,7 @@ capped at 1 where bodies overlap.
 
 Lower halves (:func:`lower_halves`): the bodies' share of each cell's lower half
 ``[x_i, x_{i+1}] x [y_j, y_j + dy/2]``, the same exact fractions on a grid of twice the rows;
-:mod:`blockwave.held_mass` reads the height of the water in a cell a body cuts from it.
+:mod:`blockwave.held_mass` gives each half of a cell a body cuts the room they leave it.
 """
 
 from __future__ import annotations
