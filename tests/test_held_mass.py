@@ -146,7 +146,7 @@ def test_a_disc_released_above_its_draft_comes_to_rest():
     grid line, in a 1 m tank of water 0.3 m deep with 0.5 m absorbing zones at its ends (the tank
     of `blockwave validate floating`), 5 s (about 20 s of wall time): its largest speed over the
     fifth second below 1 mm/s (measured 3.3e-4 m/s, decaying to 4e-6 by 7 s; with the cut cells'
-    whole-cell fluid density on their y-faces it heaves on at 3.5e-3 m/s from 2 s on)."""
+    whole-cell fluid density on their y-faces it heaves on, 2.9e-3 m/s over the fifth second)."""
     draft = brentq(lambda d: segment_area(d) - (0.5 * WATER - AIR) / (WATER - AIR) * math.pi * RADIUS**2, 0.0, 0.1)
     depth, width = 0.3, 2.0
     case = Case.from_dict(
@@ -175,4 +175,4 @@ def test_a_disc_released_above_its_draft_comes_to_rest():
         simulation.advance(simulation.next_dt())
         if simulation.state.t >= 4.0:
             speeds.append(float(np.hypot(*simulation.ensemble.state.V[0])))
-    assert max(speeds) < 1e-3
+    assert max(speeds) < 1e-3, max(speeds)
