@@ -129,7 +129,7 @@ def test_floating_box_settles_at_half_immersion():
     its base 5 cm under the surface heaves about half immersion, upright (it is stable: wider than 1.22
     times its height). Half immersed, its centre is on the waterline H = (water area + half the box) /
     tank width = 0.5075 m, the water area being conserved (to 1e-12). Over t = 2-4 s the time mean of
-    the centre's height is within 2 % of the box height of H (the issue's bound); the heave decays
+    the centre's height is within 2 % of the box height of H (a floating body's bound); the heave decays
     (its half range over each second below the second's before: measured 1.61, 1.25, 1.10, 0.81 cm
     over 0-1 to 3-4 s; at 80 x 80 1.66, 1.32, 1.23, 0.96: the closed tank returns the radiated waves,
     so the decay is slow at either grid) and the box stays upright (tilt below 0.1 rad; measured 0.053).

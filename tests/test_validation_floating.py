@@ -12,7 +12,11 @@ from blockwave.validation import floating
 
 @pytest.mark.parametrize("shape", ["disc", "box"])
 def test_the_draft_solves_archimedes(shape):
-    """The submerged area at the draft carries the body less the air it displaces, to 1e-12."""
+    """The submerged area at the draft carries the body less the air it displaces, to 1e-12; the
+    segment is half the disc at d = r and all of it at d = 2r."""
+    r = floating.RADIUS
+    assert floating.segment_area(r) == pytest.approx(0.5 * math.pi * r**2, rel=1e-14)
+    assert floating.segment_area(2.0 * r) == pytest.approx(math.pi * r**2, rel=1e-14)
     ratio = 0.3
     draft = floating.archimedes_draft(ratio, shape)
     area = floating.segment_area(draft) if shape == "disc" else 2.0 * floating.BOX_ASPECT * floating.RADIUS * draft
@@ -26,7 +30,7 @@ def row(**changes):
     return {**base, "water_volume_error": 1e-12, **changes}
 
 
-def test_the_bounds_of_the_issue():
+def test_the_bounds_a_floating_body_is_held_to():
     """2 % of D at 10 cells per diameter, 1 % at 20; 1 mm/s after 20 T (unknown on a shorter run);
     the volume to 1e-10."""
     assert floating.passes(row())

@@ -1,7 +1,8 @@
 """A floating disc at a mirror position of the grid: does the step keep the mirror symmetry, and
 does the fluid push the disc on when it is moved a little sideways?
 
-Two measurements a floating body at rest depends on, with the set-ups of the tools beside this one.
+Two measurements a floating body at rest depends on, with the set-ups of ``blockwave validate
+floating`` and ``tools/floating_sway.py``.
 
 ``asymmetry``: the disc (``--ratio`` of the water's density) of ``blockwave validate floating``
 (1 m tank, 0.5 m absorbing zones, the disc at the tank's middle, a grid line) released ``--lift``
