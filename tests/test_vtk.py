@@ -123,3 +123,18 @@ def test_snapshots_read_back_exactly_and_a_restored_writer_continues_the_numberi
         (0.0, "fields_00000.vtr"),
         (0.05, "fields_00001.vtr"),
     ]
+
+
+def test_a_snapshot_is_byte_for_byte_what_pyevtk_grid_to_vtk_writes(tmp_path, fields):
+    """The writer hands pyevtk each vector already interleaved; the file is the one pyevtk's
+    own ``gridToVTK`` writes from the components (its oracle here)."""
+    from pyevtk.hl import gridToVTK
+
+    X, Y = GRID.centres()
+    uc, vc = np.sin(X) * Y, X - Y
+    path = FieldWriter(tmp_path, GRID).write(0.5, fields, vectors={"velocity": (uc, vc)})
+    shape = (GRID.nx, GRID.ny, 1)
+    cell_data = {name: np.ascontiguousarray(values).reshape(shape) for name, values in fields.items()}
+    cell_data["velocity"] = (uc.reshape(shape).copy(), vc.reshape(shape).copy(), np.zeros(shape))
+    reference = gridToVTK(str(tmp_path / "reference"), GRID.xf, GRID.yf, np.array([0.0, 1e-3]), cellData=cell_data)
+    assert path.read_bytes() == (tmp_path / "reference.vtr").read_bytes() and reference.endswith(".vtr")

@@ -18,6 +18,7 @@ leaves half a PNG), and freed when written.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -33,7 +34,9 @@ DPI = 100
 SOLID_GREY = 0.45
 
 if TYPE_CHECKING:
+    from matplotlib.contour import ContourSet
     from matplotlib.figure import Figure
+    from matplotlib.image import AxesImage
 
 
 def _arrow_strides(grid: Grid) -> tuple[int, int]:
@@ -63,17 +66,45 @@ def save_figure(figure: Figure, target: Path) -> None:
         figure.clear()
 
 
-def draw_state(ax, grid: Grid, C: np.ndarray, solid: np.ndarray | None) -> None:
+@dataclass
+class StateArtists:
+    """What :func:`draw_state` put on an axes, for :func:`redraw_state` to update."""
+
+    water: AxesImage
+    surface: ContourSet | None  # the C = 0.5 contour; none where all cells are on one side
+    solid: AxesImage | None
+
+
+def draw_state(ax, grid: Grid, C: np.ndarray, solid: np.ndarray | None) -> StateArtists:
     """Water (blues, the C = 0.5 contour), air (white) and solids (grey) on ``ax``, in m."""
     extent = [0.0, grid.lx, 0.0, grid.ly]
-    _draw_water(ax, grid, C, extent)
+    water = ax.imshow(C.T, origin="lower", extent=extent, cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
+    artists = StateArtists(water, _draw_surface(ax, grid, C), None)
     if solid is not None:
-        _draw_solid(ax, solid, extent)
+        artists.solid = ax.imshow(_solid_rgba(solid), origin="lower", extent=extent, interpolation="nearest")
     ax.set_xlim(0.0, grid.lx)
     ax.set_ylim(0.0, grid.ly)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    return artists
+
+
+def redraw_state(ax, grid: Grid, artists: StateArtists, C: np.ndarray, solid: np.ndarray | None) -> None:
+    """The picture :func:`draw_state` draws of ``C`` and ``solid``, made by updating ``artists``
+    on ``ax``: the axes, ticks and labels stay, which is most of a frame's drawing time."""
+    artists.water.set_data(C.T)
+    if artists.surface is not None:
+        artists.surface.remove()
+    artists.surface = _draw_surface(ax, grid, C)
+    if solid is None and artists.solid is not None:
+        artists.solid.remove()
+        artists.solid = None
+    elif solid is not None and artists.solid is None:
+        extent = [0.0, grid.lx, 0.0, grid.ly]
+        artists.solid = ax.imshow(_solid_rgba(solid), origin="lower", extent=extent, interpolation="nearest")
+    elif solid is not None:
+        artists.solid.set_data(_solid_rgba(solid))
 
 
 def frame_height_in(grid: Grid) -> float:
@@ -81,17 +112,17 @@ def frame_height_in(grid: Grid) -> float:
     return FIGURE_WIDTH_IN * grid.ly / grid.lx + 1.0
 
 
-def _draw_water(ax, grid: Grid, C: np.ndarray, extent: list[float]) -> None:
-    ax.imshow(C.T, origin="lower", extent=extent, cmap="Blues", vmin=0.0, vmax=1.0, interpolation="nearest")
+def _draw_surface(ax, grid: Grid, C: np.ndarray) -> ContourSet | None:
     if C.min() < 0.5 < C.max():
-        ax.contour(grid.xc, grid.yc, C.T, levels=[0.5], colors="black", linewidths=1.0)
+        return ax.contour(grid.xc, grid.yc, C.T, levels=[0.5], colors="black", linewidths=1.0)
+    return None
 
 
-def _draw_solid(ax, solid: np.ndarray, extent: list[float]) -> None:
+def _solid_rgba(solid: np.ndarray) -> np.ndarray:
     rgba = np.empty(solid.T.shape + (4,))
     rgba[..., :3] = SOLID_GREY
     rgba[..., 3] = np.clip(solid.T, 0.0, 1.0)
-    ax.imshow(rgba, origin="lower", extent=extent, interpolation="nearest")
+    return rgba
 
 
 def _draw_velocity(ax, grid: Grid, uc: np.ndarray, vc: np.ndarray) -> float:

@@ -3,12 +3,14 @@
 Each :meth:`FieldWriter.write` makes ``fields/fields_NNNNN.vtr`` (NNNNN counts the
 snapshots from 00000): a VTK XML ``RectilinearGrid`` file (VTK file formats,
 "XML File Formats", https://docs.vtk.org/en/latest/design_documents/VTKFileFormats.html)
-written by pyevtk's ``gridToVTK``. Its node coordinates are the cell edges
-``xf``, ``yf`` and ``z = [0, 1e-3]`` (one cell thick, so ParaView shows a 2D
-slab); every field is ``CellData``, scalars as given, vectors with components
-``(ux, uy, 0)``. pyevtk stores the arrays as raw binary in an ``AppendedData``
-block (``header_type="UInt64"``: each array is preceded by its byte count), x
-fastest (Fortran order), native byte order.
+written by pyevtk's :class:`~pyevtk.vtk.VtkFile`, as its ``gridToVTK`` writes one. Its
+node coordinates are the cell edges ``xf``, ``yf`` and ``z = [0, 1e-3]`` (one cell
+thick, so ParaView shows a 2D slab); every field is ``CellData``, scalars as given,
+vectors with components ``(ux, uy, 0)``. The arrays are raw binary in an
+``AppendedData`` block (``header_type="UInt64"``: each array is preceded by its byte
+count), x fastest (Fortran order), native byte order. A vector is handed to pyevtk
+already interleaved (ux, uy, 0 per cell) as one array: its tuple form packs the
+components value by value in Python, 16 of the 18 ms of a 276 x 48 snapshot.
 
 After every snapshot ``fields.pvd`` is rewritten atomically: a ParaView data
 collection (https://www.paraview.org/Wiki/ParaView/Data_formats#PVD_File_Format)
@@ -56,6 +58,14 @@ def _slab(name: str, values: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return np.ascontiguousarray(array).reshape(shape + (1,))
 
 
+def _interleaved(name: str, ux: np.ndarray, uy: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """A cell vector (ux, uy, 0) as one array, the components of each cell together, x fastest."""
+    components = np.zeros(shape[::-1] + (3,))
+    components[..., 0] = _slab(name, ux, shape)[..., 0].T
+    components[..., 1] = _slab(name, uy, shape)[..., 0].T
+    return components.ravel()
+
+
 def pvd_text(entries: list[tuple[float, str]]) -> str:
     """A ParaView collection listing ``(time, relative file)`` entries."""
     datasets = "".join(
@@ -85,13 +95,34 @@ class FieldWriter:
     def pvd_path(self) -> Path:
         return self.out_dir / "fields.pvd"
 
-    def _cell_data(self, cell_fields: dict, vectors: dict | None) -> dict:
+    def _write_vtr(self, stem: Path, scalars: dict, vectors: dict | None) -> Path:
+        """The ``.vtr`` of cell ``scalars`` ((nx, ny) each) and cell ``vectors`` ((ux, uy) each) at
+        ``stem`` + ``.vtr``; returns its path."""
+        from pyevtk.vtk import VtkFile, VtkRectilinearGrid  # with the first snapshot: a run without fields skips it
+
         shape = (self.grid.nx, self.grid.ny)
-        data = {name: _slab(name, values, shape) for name, values in cell_fields.items()}
-        zeros = np.zeros(shape + (1,))
-        for name, (ux, uy) in (vectors or {}).items():
-            data[name] = (_slab(name, ux, shape).astype(float), _slab(name, uy, shape).astype(float), zeros)
-        return data
+        arrays = {name: _slab(name, values, shape) for name, values in scalars.items()}
+        interleaved = {name: _interleaved(name, ux, uy, shape) for name, (ux, uy) in (vectors or {}).items()}
+        end = (*shape, 1)
+        vtr = VtkFile(str(stem), VtkRectilinearGrid)
+        vtr.openGrid(start=(0, 0, 0), end=end)
+        vtr.openPiece(start=(0, 0, 0), end=end)
+        vtr.openElement("Coordinates")
+        for axis, nodes in zip("xyz", (self.grid.xf, self.grid.yf, SLAB_Z), strict=True):
+            vtr.addData(f"{axis}_coordinates", nodes)
+        vtr.closeElement("Coordinates")
+        vtr.openData("Cell", scalars=next(iter(arrays), None), vectors=next(iter(interleaved), None))
+        for name, array in arrays.items():
+            vtr.addData(name, array)
+        for name, array in interleaved.items():
+            vtr.addHeader(name, array.dtype.name, array.size // 3, 3)
+        vtr.closeData("Cell")
+        vtr.closePiece()
+        vtr.closeGrid()
+        for array in (self.grid.xf, self.grid.yf, SLAB_Z, *arrays.values(), *interleaved.values()):
+            vtr.appendData(array)
+        vtr.save()
+        return Path(vtr.getFileName())
 
     def write(
         self,
@@ -104,13 +135,8 @@ class FieldWriter:
         ``cell_fields`` maps names to (nx, ny) cell arrays; ``vectors`` maps names
         to cell-centred ``(ux, uy)`` pairs (see :func:`cell_centred_velocity`).
         """
-        from pyevtk.hl import gridToVTK  # loaded by the first snapshot: a run without fields never needs it
-
         name = _snapshot_name(len(self.entries))
-        partial = self.fields_dir / f".{name}.partial"
-        written = gridToVTK(
-            str(partial), self.grid.xf, self.grid.yf, SLAB_Z, cellData=self._cell_data(cell_fields, vectors)
-        )
+        written = self._write_vtr(self.fields_dir / f".{name}.partial", cell_fields, vectors)
         final = self.fields_dir / f"{name}.vtr"
         os.replace(written, final)
         self.entries.append((float(t), f"fields/{name}.vtr"))
