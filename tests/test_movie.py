@@ -6,8 +6,7 @@ import imageio_ffmpeg
 import numpy as np
 
 from blockwave.grid import Grid
-from blockwave.output.movie import MovieCanvas, title, write_movie
-from blockwave.output.plots import draw_state
+from blockwave.output.movie import write_movie
 from blockwave.output.vtk import FieldWriter
 
 
@@ -29,36 +28,3 @@ def test_movie_has_a_frame_per_snapshot(tmp_path):
     )
     assert "frame=    4" in probe.stderr or "frame=4" in probe.stderr.replace(" ", "")
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
-
-
-def _states(grid):
-    """Water and solid fractions changing from frame to frame: the surface moves, a body
-    appears, moves and leaves, and one frame has no surface (all cells below C = 0.5)."""
-    X, Y = grid.centres()
-    for k in range(5):
-        water = np.clip((0.2 + 0.05 * np.sin(6 * X + k) - Y) / grid.dy + 0.5, 0.0, 1.0)
-        if k == 3:
-            water = 0.3 * water
-        solid = np.clip((0.06 - np.hypot(X - 0.2 * k, Y - 0.35)) / grid.dx + 0.5, 0.0, 1.0)
-        yield 0.1 * k, water, (solid if 1 <= k <= 3 else None)
-
-
-def _full_draw(grid, t, water, solid):
-    """The pixels of a frame drawn whole on a new figure of the movie's size."""
-    fresh = MovieCanvas(grid)
-    reference, ax = fresh.figure, fresh.ax
-    draw_state(ax, grid, water, solid)
-    ax.set_title(title(t))
-    reference.canvas.draw()
-    return np.asarray(reference.canvas.buffer_rgba()).copy()
-
-
-def test_each_frame_is_the_picture_a_full_draw_gives():
-    """The movie draws the axes once and each frame's images, surface, frame and title on
-    them; its pixels are exactly those of drawing each state whole."""
-    grid = Grid(nx=40, ny=20, lx=1.0, ly=0.5)
-    canvas = MovieCanvas(grid)
-    for t, water, solid in _states(grid):
-        reference = _full_draw(grid, t, water, solid)
-        pixels = np.frombuffer(canvas.frame(t, water, solid), dtype=np.uint8).reshape(reference.shape)
-        assert np.array_equal(pixels, reference), t

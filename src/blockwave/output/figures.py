@@ -21,8 +21,9 @@ import numpy as np
 from ..bodies.shapes import Disc, Polygon
 from ..case import Case
 from ..grid import Grid
+from .canvas import StateCanvas, write_frame_centred
 from .movie import write_movie
-from .plots import write_frame_centred, write_gauge_plot
+from .plots import write_gauge_plot
 from .profiles import FILE_NAME as PROFILES_FILE
 from .runfolder import RunFolderError, case_file
 from .vtk import read_cell_data, read_pvd
@@ -75,15 +76,15 @@ def body_masses(case: Case) -> np.ndarray:
 
 def draw_frames(run_dir: Path, grid: Grid) -> list[Path]:
     """``frames/frame_NNNNN.png`` of every field snapshot, numbered as the run numbers them."""
-    drawn = []
-    for index, (t, snapshot) in enumerate(read_pvd(_needed(run_dir / FIELDS_PVD, "the frames"))):
-        cells = read_cell_data(snapshot)
-        solid = cells["solid"] if cells["solid"].any() else None
-        drawn.append(
-            write_frame_centred(
-                run_dir / "frames" / f"frame_{index:05d}.png", grid, cells["water"], *cells["velocity"], t, solid
-            )
-        )
+    drawn, canvas = [], StateCanvas(grid, arrows=True)
+    try:
+        for index, (t, snapshot) in enumerate(read_pvd(_needed(run_dir / FIELDS_PVD, "the frames"))):
+            cells = read_cell_data(snapshot)
+            solid = cells["solid"] if cells["solid"].any() else None
+            path = run_dir / "frames" / f"frame_{index:05d}.png"
+            drawn.append(write_frame_centred(path, grid, cells["water"], *cells["velocity"], t, solid, canvas))
+    finally:
+        canvas.close()
     return drawn
 
 

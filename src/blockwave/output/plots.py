@@ -1,10 +1,10 @@
-"""PNG figures of a run: frames (``frames/*.png``) and the gauge plot (``gauges.png``).
+"""The pictures of a run's state and the gauge plot (``gauges.png``).
 
-A frame shows the water fraction C in blues (0 white, 1 dark blue) with its
-C = 0.5 contour as the free surface, the solid fraction in grey (opacity =
-solid fraction) when given, and velocity arrows at about 25 cell centres across
-the domain, all scaled alike so that the fastest arrow spans one arrow spacing.
-Axes are in m with equal aspect; the title gives t and the largest speed.
+:func:`draw_state` draws the water fraction C in blues (0 white, 1 dark blue) with its
+C = 0.5 contour as the free surface and the solid fraction in grey (opacity = solid
+fraction) when given, axes in m with equal aspect; :func:`redraw_state` makes the same
+picture of another state by updating what it drew. The frames and the movie are drawn
+with them (:mod:`blockwave.output.canvas`).
 
 The gauge plot draws ``gauges.csv`` (:mod:`blockwave.output.recorder`): the free-surface
 elevation (m) against t (s), one line per gauge, labelled by its column name ``x=…``.
@@ -26,9 +26,7 @@ import numpy as np
 
 from blockwave.grid import Grid
 from blockwave.output.series import read_rows, replacing
-from blockwave.output.vtk import cell_centred_velocity
 
-ARROWS_ACROSS = 25
 FIGURE_WIDTH_IN = 8.0
 DPI = 100
 SOLID_GREY = 0.45
@@ -37,13 +35,6 @@ if TYPE_CHECKING:
     from matplotlib.contour import ContourSet
     from matplotlib.figure import Figure
     from matplotlib.image import AxesImage
-
-
-def _arrow_strides(grid: Grid) -> tuple[int, int]:
-    """Cell strides in x and y giving ~ARROWS_ACROSS arrows across, square spacing."""
-    stride_x = max(1, round(grid.nx / ARROWS_ACROSS))
-    stride_y = max(1, round(stride_x * grid.dx / grid.dy))
-    return stride_x, stride_y
 
 
 def new_figure(width_in: float, height_in: float) -> Figure:
@@ -123,62 +114,6 @@ def _solid_rgba(solid: np.ndarray) -> np.ndarray:
     rgba[..., :3] = SOLID_GREY
     rgba[..., 3] = np.clip(solid.T, 0.0, 1.0)
     return rgba
-
-
-def _draw_velocity(ax, grid: Grid, uc: np.ndarray, vc: np.ndarray) -> float:
-    """Arrows at sub-sampled cell centres; returns the largest cell-centred speed."""
-    max_speed = float(np.hypot(uc, vc).max())
-    sx, sy = _arrow_strides(grid)
-    first_x, first_y = sx // 2, sy // 2
-    X, Y = np.meshgrid(grid.xc[first_x::sx], grid.yc[first_y::sy], indexing="ij")
-    spacing = sx * grid.dx
-    scale = max_speed / spacing if max_speed > 0.0 else 1.0
-    ax.quiver(
-        X,
-        Y,
-        uc[first_x::sx, first_y::sy],
-        vc[first_x::sx, first_y::sy],
-        angles="xy",
-        scale_units="xy",
-        scale=scale,
-        width=0.002,
-        color="crimson",
-    )
-    return max_speed
-
-
-def write_frame(
-    path: str | os.PathLike,
-    grid: Grid,
-    C: np.ndarray,
-    u: np.ndarray,
-    v: np.ndarray,
-    t: float,
-    solid: np.ndarray | None = None,
-) -> Path:
-    """Write one PNG frame of the state at time ``t`` (s) to ``path``; returns the path."""
-    return write_frame_centred(path, grid, C, *cell_centred_velocity(u, v), t, solid)
-
-
-def write_frame_centred(
-    path: str | os.PathLike,
-    grid: Grid,
-    C: np.ndarray,
-    uc: np.ndarray,
-    vc: np.ndarray,
-    t: float,
-    solid: np.ndarray | None = None,
-) -> Path:
-    """:func:`write_frame` from cell-centred velocities (nx, ny), as the field snapshots hold them."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    figure = new_figure(FIGURE_WIDTH_IN, frame_height_in(grid))
-    ax = figure.add_subplot()
-    draw_state(ax, grid, C, solid)
-    max_speed = _draw_velocity(ax, grid, uc, vc)
-    ax.set_title(f"t = {t:.4f} s, max |u| = {max_speed:.3g} m/s")
-    save_figure(figure, target)
-    return target
 
 
 def read_gauges(path: str | os.PathLike) -> tuple[list[str], np.ndarray]:

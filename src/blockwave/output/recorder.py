@@ -45,10 +45,11 @@ import numpy as np
 from ..bodies.collision.log import COLLISION_COLUMNS
 from ..constants import time_tolerance
 from ..grid import Grid
+from .canvas import StateCanvas, write_frame
 from .energy import ENERGY_COLUMNS, EnergyBudget
 from .figures import draw_end_figures
 from .gauges import column_heights, front_position, surface_heights
-from .plots import read_gauges, write_frame
+from .plots import read_gauges
 from .profiles import FILE_NAME as PROFILES_FILE
 from .profiles import SurfaceProfiles
 from .progress import Progress
@@ -129,6 +130,7 @@ class Recorder:
         self.run_up: RunUp | None = None
         self.profiles: SurfaceProfiles | None = None
         self.obstacle_fraction = np.zeros((grid.nx, grid.ny))
+        self.frame_canvas: StateCanvas | None = None  # the frames' figure, made by the first frame
 
     def start(self, state, solid) -> None:
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -307,15 +309,9 @@ class Recorder:
             frames = self.out_dir / "frames"
             frames.mkdir(exist_ok=True)
             solid_fraction = solid.fraction if self.ensemble.count + self.ensemble.obstacle_count else None
-            write_frame(
-                frames / f"frame_{self.output_index:05d}.png",
-                self.grid,
-                state.water,
-                state.u,
-                state.v,
-                state.t,
-                solid=solid_fraction,
-            )
+            self.frame_canvas = self.frame_canvas or StateCanvas(self.grid, arrows=True)
+            path = frames / f"frame_{self.output_index:05d}.png"
+            write_frame(path, self.grid, state.water, state.u, state.v, state.t, solid_fraction, self.frame_canvas)
         self.output_index += 1
         self.last_snapshot_step = state.step
         self.next_output_time = next_scheduled(self.next_output_time, self.output.every, state.t, self.case.time.end)
@@ -335,6 +331,8 @@ class Recorder:
         self.progress.__exit__(None, None, None)
         if state.step != self.last_snapshot_step:
             self._snapshot(state, solid)
+        if self.frame_canvas is not None:
+            self.frame_canvas.close()
         self._record_collisions(final=True)
         for log in self._open.values():
             log.close()
