@@ -242,7 +242,7 @@ RECORD_IMPORTS = """
 import json, sys
 from blockwave import cli, simulation
 
-HEAVY = ("matplotlib", "h5py", "dask", "distributed", "xarray", "pyevtk", "pypardiso", "scipy.sparse")
+HEAVY = ("matplotlib", "h5py", "dask", "distributed", "xarray", "pyevtk", "pypardiso", "scipy.sparse", "scipy.ndimage")
 seen = {}
 advance = simulation.Simulation.advance
 
@@ -259,7 +259,7 @@ print(json.dumps({"code": code, **seen, "exit": [name for name in HEAVY if name 
 def test_a_run_without_outputs_loads_no_library_of_outputs_before_its_first_step(tmp_path):
     """A projection run with no frames, fields or gauges: no study engine (Dask, xarray) and no
     sparse solver (scipy.sparse, pypardiso) ever; of the libraries of outputs (matplotlib, h5py,
-    pyevtk) only h5py, for the checkpoint its end writes."""
+    pyevtk, scipy.ndimage for the gauges) only h5py, for the checkpoint its end writes."""
     import json
     import subprocess
     import sys

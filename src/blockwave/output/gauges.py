@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from blockwave.grid import Grid
 
@@ -58,6 +57,8 @@ def _submerged_solid(C, solid):
 def attached_water(C: np.ndarray, solid: np.ndarray | None = None) -> np.ndarray:
     """``C`` with the water of its detached bodies (module docstring) set to 0; ``C`` itself
     when every body of water is attached."""
+    from scipy import ndimage  # with the first gauge reading: a run without gauges never loads it
+
     labels, count = ndimage.label(C >= WET, structure=NEIGHBOURS)
     if count == 0:
         return C
