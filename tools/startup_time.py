@@ -9,6 +9,13 @@ fields or gauges), ``--runs`` processes of ``blockwave run`` from the source tre
 the medians of: the wall time from the start of the process to its first step (a wrapper
 around ``Simulation.advance`` records it), the whole process's wall time, and its CPU time
 (user + sys), with the load average at the end.
+
+Beside them, the floor any Numba program of this kind stands on: a process that imports
+NumPy and Numba and calls one ``@njit(cache=True)`` kernel of three lines from a warm cache
+(``numba floor``; its first step is the kernel's call), and the same process importing
+NumPy alone (``numpy alone``). Numba's first dispatch loads its typing and lowering
+registries (``numba.np.arraymath`` imports ``scipy.linalg`` for BLAS) and its exit tears
+down LLVM: neither is avoidable by the program.
 """
 
 from __future__ import annotations
@@ -36,6 +43,23 @@ def first(self, dt):
 simulation.Simulation.advance = first
 sys.exit(cli.main(sys.argv[1:]))
 """
+FLOOR_KERNEL = """
+import numba
+@numba.njit(cache=True)
+def total(a):
+    s = 0.0
+    for x in a:
+        s += x
+    return s
+"""
+FLOOR = """
+import sys, time
+import numpy as np
+if sys.argv[1] == "numba":
+    import kernel
+    kernel.total(np.ones(3))
+print(f"FIRST STEP {time.time()!r}", file=sys.stderr)
+"""
 NO_OUTPUTS = ["output.frames=false", "output.fields=false", "output.gauges=[]"]
 RUNS = {
     "augmented Lagrangian, the case's outputs": [],
@@ -50,11 +74,20 @@ def timed_run(tree: Path, overrides: list[str], out: Path) -> tuple[float, float
     arguments = ["run", "dam-break-obstacle", "--out", str(out), "--quiet"]
     arguments += [item for setting in settings for item in ("--set", setting)]
     environment = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    return _timed([sys.executable, "-c", FIRST_STEP, *arguments], environment)
+
+
+def timed_floor(folder: Path, which: str) -> tuple[float, float, float]:
+    """(to the kernel's call, whole process, CPU) of the floor process (module docstring)."""
+    (folder / "kernel.py").write_text(FLOOR_KERNEL)
+    environment = {**os.environ, "PYTHONPATH": str(folder)}
+    return _timed([sys.executable, "-c", FLOOR, which], environment)
+
+
+def _timed(command: list[str], environment: dict) -> tuple[float, float, float]:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.time()
-    done = subprocess.run(
-        [sys.executable, "-c", FIRST_STEP, *arguments], capture_output=True, text=True, env=environment, check=True
-    )
+    done = subprocess.run(command, capture_output=True, text=True, env=environment, check=True)
     whole = time.time() - started
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     first = float(done.stderr.split("FIRST STEP ")[1].split()[0]) - started
@@ -68,9 +101,15 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="startup-") as out:
-        for label, overrides in RUNS.items():
-            times = [timed_run(args.tree, overrides, Path(out)) for _ in range(args.runs)]
-            first, whole, cpu = (statistics.median(column) for column in zip(*times))
+        timed_floor(Path(out), "numba")  # compiles the kernel into its cache
+        runs = {
+            label: lambda overrides=overrides: timed_run(args.tree, overrides, Path(out))
+            for label, overrides in RUNS.items()
+        }
+        runs["numba floor"] = lambda: timed_floor(Path(out), "numba")
+        runs["numpy alone"] = lambda: timed_floor(Path(out), "numpy")
+        for label, run in runs.items():
+            first, whole, cpu = (statistics.median(column) for column in zip(*(run() for _ in range(args.runs))))
             load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
             record = {"run": label, "first_step_s": first, "whole_s": whole, "cpu_s": cpu, "load": load}
             print(json.dumps(record), flush=True)
