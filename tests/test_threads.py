@@ -26,7 +26,7 @@ from blockwave import cli
 from blockwave.case import Case, CaseError
 from blockwave.constants import PARALLEL_CELLS
 from blockwave.simulation import Simulation
-from blockwave.threads import available_threads
+from blockwave.threads import available_threads, load_tbb
 
 # the disc entering water on 96 x 96 cells: above PARALLEL_CELLS, so the multigrid's finest level
 # runs the parallel sweeps; SuperLU, since multi-threaded PARDISO differs in the last bits by itself
@@ -56,17 +56,21 @@ def test_the_grid_is_large_enough_for_the_parallel_sweeps():
     assert CELLS[0] * CELLS[1] >= PARALLEL_CELLS
 
 
-@pytest.mark.slow  # about 10 s: a child process's start-up and the augmented Lagrangian's factorisations
-def test_one_and_two_threads_give_the_same_states_bit_for_bit():
+@pytest.mark.slow  # about 10 s each: a child process's start-up and the augmented Lagrangian's factorisations
+@pytest.mark.parametrize("layer", ["default", "omp"])
+def test_one_and_two_threads_give_the_same_states_bit_for_bit(layer):
+    """On Numba's default threading layer (TBB, where the wheel loads) and on OpenMP alike."""
     one = state_digests(1)
     program = (
         f"import json, sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); from test_threads import state_digests;"
-        " print(json.dumps(state_digests(2)))"
+        " import numba; print(json.dumps([state_digests(2), numba.threading_layer()]))"
     )
-    environment = {**os.environ, "NUMBA_NUM_THREADS": "2", "MKL_NUM_THREADS": "1"}
+    environment = {**os.environ, "NUMBA_NUM_THREADS": "2", "MKL_NUM_THREADS": "1", "NUMBA_THREADING_LAYER": layer}
     child = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, env=environment)
     assert child.returncode == 0, child.stderr[-2000:]
-    assert json.loads(child.stdout.splitlines()[-1]) == one
+    two, used = json.loads(child.stdout.splitlines()[-1])
+    assert two == one
+    assert used == ("tbb" if layer == "default" and load_tbb() else "omp")
 
 
 @pytest.mark.slow  # about 7 s on a loaded machine: three runs and their energy plots

@@ -17,24 +17,33 @@ threads costs a few microseconds per kernel, more than a sweep over a few thousa
 The count: ``blockwave run --threads N``, else the case's ``[solver] threads``, else (0) all
 that Numba may use, ``NUMBA_NUM_THREADS`` (default: the machine's cores). A study's points run
 on one thread each (:mod:`blockwave.study.runner`): its workers already fill the cores.
-Threading layer: Numba's default choice (TBB, else OpenMP, else its own workqueue), none
-needed beyond what Numba ships. OpenMP's idle threads sleep at once (``OMP_WAIT_POLICY=passive``,
-unless the environment sets it or ``GOMP_SPINCOUNT``): with libgomp's default, threads spinning
-between kernels take the cores that the threads with work wait for, and on 2 cores shared with
-other processes a 512 x 256 projection step took 3-15 times longer on 2 threads than on 1;
-passive, 2 threads were no slower than 1 there (docs/measurements.md). On an idle machine
-``OMP_WAIT_POLICY=active`` may save the wake-ups (``benchmarks/bench_threads.py`` measures both).
+Threading layer: Numba's default choice, TBB (Intel oneTBB) where it loads, else OpenMP,
+else its own workqueue. The ``tbb`` wheel (a dependency, MKL's too) puts ``libtbb.so.12`` in
+the environment's ``lib`` folder, off the dynamic linker's path, where Numba's TBB layer does
+not find it: :func:`use_threads` loads it from there first (:func:`load_tbb`). TBB's idle
+workers spin briefly and then sleep: a parallel region costs 4.5 us to start where OpenMP's
+sleeping threads take 9.3 us and spinning ones 1.7 us, and spinning threads take the cores
+that the threads with work wait for when other processes share them (2 cores, one busy: 2
+spinning threads ran at 0.61 of one thread, TBB's at 0.93). Idle, 2 threads against 1 run
+512 x 256 1.42 times faster on TBB, 1.32 on OpenMP's sleeping threads, 256 x 128 1.44 and 0.90
+(docs/measurements.md, ``benchmarks/bench_threads.py``). Under OpenMP (``NUMBA_THREADING_LAYER
+= "omp"``, or no TBB) the idle threads sleep at once (``OMP_WAIT_POLICY=passive``, unless the
+environment sets it or ``GOMP_SPINCOUNT``).
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
+import sys
+from pathlib import Path
 
 from .case.errors import CaseError
 
 WAIT_POLICY = "passive"  # OpenMP's idle threads sleep at once (module docstring)
 
 THREADS_KEY = "solver.threads"
+TBB_LIBRARY = {"linux": "libtbb.so.12", "darwin": "libtbb.12.dylib"}  # the name Numba's TBB layer loads
 
 
 def available_threads() -> int:
@@ -51,10 +60,22 @@ def check_threads(requested: int, key: str = THREADS_KEY) -> None:
         raise CaseError(key, requested, f"0 (all {most}) or 1 to {most}, the threads Numba may use (NUMBA_NUM_THREADS)")
 
 
+def load_tbb() -> bool:
+    """Load the ``tbb`` wheel's library from the environment's ``lib`` folder, so that Numba's
+    TBB layer, which asks the dynamic linker for it by name, finds it loaded; whether it is."""
+    name = TBB_LIBRARY.get(sys.platform)
+    library = Path(sys.prefix) / "lib" / name if name else None
+    if library is None or not library.is_file():
+        return False
+    ctypes.CDLL(str(library), mode=ctypes.RTLD_GLOBAL)
+    return True
+
+
 def use_threads(requested: int) -> int:
     """Run the parallel kernels on ``requested`` threads (0: all Numba may use); returns the count."""
     if "GOMP_SPINCOUNT" not in os.environ:
-        os.environ.setdefault("OMP_WAIT_POLICY", WAIT_POLICY)  # read when the threads start, below
+        os.environ.setdefault("OMP_WAIT_POLICY", WAIT_POLICY)  # read when OpenMP's threads start, below
+    load_tbb()  # before Numba picks its threading layer, when the threads start below
     import numba
 
     check_threads(requested)
