@@ -8,11 +8,14 @@ sums of impulses applied in equal and opposite pairs, so they are kept to round-
 of sum(m |V|) and of the angular momentum's terms).
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from blockwave.bodies.collision import friction
 from blockwave.bodies.collision.friction import point_speeds, resolve_point_contacts
 from blockwave.bodies.collision.outline import SolidTable, outline_contacts
 from blockwave.bodies.collision.partners import Box
@@ -200,3 +203,29 @@ def test_an_over_determined_stack_is_held_at_rest():
     on_floor = contacts.b < 0
     assert jn[on_floor].sum() == pytest.approx(bodies.mass.sum() * kick, rel=1e-12)
     assert np.all(np.abs(jt) <= 0.5 * jn + 1e-15)
+
+
+def _jammed_solve():
+    """The resting solve of landslide-blocks' 15 blocks at step 50 (70 points, friction 0.5), as
+    the CFD loop handed it to the sweeps: a jammed pile whose velocities creep by a constant
+    2.9e-11 of the speed scale a sweep from sweep 500 on (tests/data, the arrays of ``_sweeps``)."""
+    data = np.load(Path(__file__).parent / "data" / "jammed-pile-solve.npz")
+    names = "ia ib normal arm_a arm_b target mu_s mu_k inv_m inv_i V omega jn jt".split()
+    return [data[name].copy() for name in names], tuple(data["tols"])
+
+
+def test_a_jammed_pile_stops_sweeping_once_its_creep_stops_falling():
+    """The creep never reaches the tolerances; the sweeps end when it stops falling, and the
+    velocities are those of 40 000 sweeps to 2e-7 m/s (the creep's drift over the sweeps left
+    out, 1.4e-7 m/s; the speed scale is 0.13 m/s). The reference sweeps run in calls of
+    STALL_WINDOW - 1 sweeps, with no tolerance, so that nothing ends them early."""
+    arrays, tols = _jammed_solve()
+    taken = friction._sweeps(*arrays, tols, friction.MAX_SWEEPS)
+    assert friction.CREEP_SWEEPS < taken <= friction.CREEP_SWEEPS + 2 * friction.STALL_WINDOW
+    reference, _ = _jammed_solve()
+    for _ in range(40_000 // (friction.STALL_WINDOW - 1)):
+        friction._sweeps(*reference, (0.0, 0.0), friction.STALL_WINDOW - 1)
+    arm_a, arm_b = arrays[3], arrays[4]
+    reach = max(np.hypot(*arm_a.T).max(), np.hypot(*arm_b.T).max())
+    assert np.abs(arrays[10] - reference[10]).max() < 2e-7
+    assert np.abs(arrays[11] - reference[11]).max() * reach < 2e-7

@@ -38,8 +38,13 @@ give them are not unique, and Gauss-Seidel drifts along that null space by round
 steps long after the velocities have converged (a 15-block slide with 70 points: velocities to
 1e-10 in 1000 sweeps, impulses still moving by 1e-11 a sweep after 20 000). Where such a pile
 jams (a block squeezed between neighbours whose frictions nearly cancel) its normal impulses grow
-without bound and the velocities creep by 2e-12 of the speed scale a sweep: past
-``CREEP_SWEEPS`` sweeps a change below ``CREEP_TOL`` ends the sweeps too. The frictional
+without bound and the velocities creep by a constant step, 2e-12 to 3e-11 of the speed scale a
+sweep, along the jam: past ``CREEP_SWEEPS`` sweeps a change below ``CREEP_TOL`` ends the sweeps
+too, and so does one that has stopped falling, still above ``STALL_FALL`` of the change
+``STALL_WINDOW`` sweeps before (a converging solve's falls by orders of magnitude over that
+window; a creeping one's stays the same, and further sweeps only carry the velocities further
+along the jam: 15 blocks, 70 points, the change 2.92e-11 of the scale from sweep 500 to 40 000,
+the velocities after 2000 sweeps within 1.4e-7 m/s of those after 40 000). The frictional
 problem is not a positive-definite LCP, so a pivoting method has no finiteness guarantee;
 Gauss-Seidel converges on it and its fixed point is the complementarity solution. Without
 friction and torque (discs) the exact LCP of :mod:`.impulses` is used.
@@ -86,6 +91,7 @@ REL_TOL = 1e-12
 # boxes solved from rest needs 4000-5000 sweeps to reach SWEEP_TOL and rests to 1e-13 m over 2 s).
 SWEEP_TOL = 1e-13
 CREEP_TOL, CREEP_SWEEPS = 1e-11, 2000
+STALL_WINDOW, STALL_FALL = 500, 0.9  # past CREEP_SWEEPS: a change above 0.9 of that 500 sweeps before ends them
 MAX_SWEEPS = 20_000
 RESTITUTION_HALVINGS = 30  # e / 2**30 ~ 1e-9: then e = 0, which dissipates
 
@@ -168,6 +174,7 @@ def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, o
     knn = _diagonal(ia, ib, (arm_a, arm_b), 0, inv_m, inv_i)
     ktt = _diagonal(ia, ib, (arm_a, arm_b), 1, inv_m, inv_i)
     reach = _reach(ia, ib, arm_a, arm_b, V.shape[0])
+    window_start = math.inf  # the change STALL_WINDOW sweeps before
     for sweep in range(max_sweeps):
         V_before, omega_before = V.copy(), omega.copy()
         for c in range(ia.shape[0]):
@@ -185,6 +192,10 @@ def _sweeps(ia, ib, normal, arm_a, arm_b, target, mu_s, mu_k, inv_m, inv_i, V, o
         change = _velocity_change(V, omega, V_before, omega_before, reach)
         if change <= tols[0] or (sweep >= CREEP_SWEEPS and change <= tols[1]):
             return sweep + 1
+        if (sweep + 1) % STALL_WINDOW == 0:
+            if sweep >= CREEP_SWEEPS and change > STALL_FALL * window_start:
+                return sweep + 1
+            window_start = change
     return max_sweeps
 
 
