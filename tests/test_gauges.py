@@ -109,6 +109,19 @@ def test_water_joined_to_the_surface_counts():
     np.testing.assert_allclose(surface_heights(GRID, C, GRID.xc[[22, 31, 39]], solid), columns * GRID.dy, atol=TOL)
 
 
+def test_a_drop_touching_a_block_in_the_air_stays_and_one_a_cell_off_it_goes():
+    """Beside a block in the air, a drop diagonal to its corner rests on it (attached); a drop
+    with one air cell between it and the block is flying (detached), and so is its water alone."""
+    C = flat(0.37)
+    solid = np.zeros_like(C)
+    solid[20:23, 14:16] = 1.0
+    C[23, 16] = 0.8  # diagonal to the block's corner cell (22, 15)
+    C[25, 14] = 0.7  # two columns right of the block: one air column between
+    kept = attached_water(C, solid)
+    assert kept[23, 16] == 0.8 and kept[25, 14] == 0.0
+    np.testing.assert_array_equal(np.delete(kept, 25, axis=0), np.delete(C, 25, axis=0))
+
+
 def test_traces_below_wet_stay():
     """Cells below WET join no body of water: a trace of 1e-3 in the air stays."""
     C = flat(0.37)

@@ -19,7 +19,9 @@
   as it passes, docs/measurements.md, "Drops over the near gauge"). A body of water is a
   component of the cells at least :data:`WET` water, joined through their eight neighbours
   (``scipy.ndimage.label``); it is attached if it touches the bottom row, a side column or a
-  cell holding solid (a body or an obstacle), as water resting on something does. An
+  cell holding solid (a body or an obstacle), as water resting on something does. The wet
+  cells are labelled together with the cells holding solid: a body of water touching one
+  shares its component, so a component is attached if it touches the sides or holds solid. An
   overturning crest or a jet still joined to the water counts, as on a wire gauge; where all
   the water is attached the heights are the column sums exactly.
 * :func:`front_position`: ``front_x`` of ``series.csv``, where the water touching
@@ -59,16 +61,17 @@ def attached_water(C: np.ndarray, solid: np.ndarray | None = None) -> np.ndarray
     when every body of water is attached."""
     from scipy import ndimage  # with the first gauge reading: a run without gauges never loads it
 
-    labels, count = ndimage.label(C >= WET, structure=NEIGHBOURS)
+    holds_solid = None if solid is None else solid > 0.0
+    labels, count = ndimage.label((C >= WET) if holds_solid is None else (C >= WET) | holds_solid, NEIGHBOURS)
     if count == 0:
         return C
     supported = np.zeros(count + 1, dtype=bool)
     supported[labels[:, 0]] = True
     supported[labels[0, :]] = True
     supported[labels[-1, :]] = True
-    supported[0] = True  # the cells below WET belong to no body: they stay
-    if not supported.all() and solid is not None:
-        supported[labels[ndimage.binary_dilation(solid > 0.0, structure=NEIGHBOURS)]] = True
+    supported[0] = True  # the cells below WET and without solid belong to no body: they stay
+    if holds_solid is not None:
+        supported[labels[holds_solid]] = True
     if supported.all():
         return C
     return np.where(supported[labels], C, 0.0)
