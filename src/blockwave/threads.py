@@ -24,11 +24,12 @@ not find it: :func:`use_threads` loads it from there first (:func:`load_tbb`). T
 workers spin briefly and then sleep: a parallel region costs 4.5 us to start where OpenMP's
 sleeping threads take 9.3 us and spinning ones 1.7 us, and spinning threads take the cores
 that the threads with work wait for when other processes share them (2 cores, one busy: 2
-spinning threads ran at 0.61 of one thread, TBB's at 0.93). Idle, 2 threads against 1 run
-512 x 256 1.42 times faster on TBB, 1.32 on OpenMP's sleeping threads, 256 x 128 1.44 and 0.90
-(docs/measurements.md, ``benchmarks/bench_threads.py``). Under OpenMP (``NUMBA_THREADING_LAYER
-= "omp"``, or no TBB) the idle threads sleep at once (``OMP_WAIT_POLICY=passive``, unless the
-environment sets it or ``GOMP_SPINCOUNT``).
+spinning threads ran at 0.61 of one thread, TBB's at 0.93). Idle, 2 threads against 1 run the
+projection at 512 x 256 1.68 times faster on TBB, 1.49 on OpenMP's sleeping threads, at 256 x 128
+1.40 and 1.22 (best of 4, ``benchmarks/bench_threads.py --layers default omp``,
+docs/measurements.md). Under OpenMP (``NUMBA_THREADING_LAYER = "omp"``, or no TBB) the idle
+threads sleep at once (``OMP_WAIT_POLICY=passive``, unless the environment sets it or
+``GOMP_SPINCOUNT``).
 """
 
 from __future__ import annotations
@@ -67,7 +68,10 @@ def load_tbb() -> bool:
     library = Path(sys.prefix) / "lib" / name if name else None
     if library is None or not library.is_file():
         return False
-    ctypes.CDLL(str(library), mode=ctypes.RTLD_GLOBAL)
+    try:
+        ctypes.CDLL(str(library), mode=ctypes.RTLD_GLOBAL)
+    except OSError:  # a library this machine cannot load: Numba falls back to OpenMP
+        return False
     return True
 
 
