@@ -18,9 +18,10 @@ The count: ``blockwave run --threads N``, else the case's ``[solver] threads``, 
 that Numba may use, ``NUMBA_NUM_THREADS`` (default: the machine's cores). A study's points run
 on one thread each (:mod:`blockwave.study.runner`): its workers already fill the cores.
 Threading layer: Numba's default choice, TBB (Intel oneTBB) where it loads, else OpenMP,
-else its own workqueue. The ``tbb`` wheel (a dependency, MKL's too) puts ``libtbb.so.12`` in
-the environment's ``lib`` folder, off the dynamic linker's path, where Numba's TBB layer does
-not find it: :func:`use_threads` loads it from there first (:func:`load_tbb`). TBB's idle
+else its own workqueue. The ``tbb`` wheel (a dependency on x86-64 Linux, MKL's too) puts
+``libtbb.so.12`` in the environment's ``lib`` folder, off the dynamic linker's path, where
+Numba's TBB layer does not find it: :func:`use_threads` loads it from there first
+(:func:`load_tbb`; elsewhere, or without the wheel, Numba takes OpenMP). TBB's idle
 workers spin briefly and then sleep: a parallel region costs 4.5 us to start where OpenMP's
 sleeping threads take 9.3 us and spinning ones 1.7 us, and spinning threads take the cores
 that the threads with work wait for when other processes share them (2 cores, one busy: 2
@@ -44,7 +45,7 @@ from .case.errors import CaseError
 WAIT_POLICY = "passive"  # OpenMP's idle threads sleep at once (module docstring)
 
 THREADS_KEY = "solver.threads"
-TBB_LIBRARY = {"linux": "libtbb.so.12", "darwin": "libtbb.12.dylib"}  # the name Numba's TBB layer loads
+TBB_LIBRARY = {"linux": "libtbb.so.12"}  # the name Numba's TBB layer loads, where the wheel is a dependency
 
 
 def available_threads() -> int:
