@@ -139,6 +139,25 @@ def test_closest_point_is_on_the_boundary_at_the_signed_distance(case, s, t):
         assert bool(shape.contains(x, y, centre, angle)) == (distance < 0)
 
 
+@EXAMPLES
+@given(hulls_in_cells(), st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3)), min_size=1, max_size=8))
+def test_the_distance_is_that_of_the_nearest_edge(hull, points):
+    """|signed distance| of body-frame points is the least distance to an edge: the endpoint's
+    beyond the edge's ends, else |e x (p - a)| / |e| (a formula other than the kernel's)."""
+    size = hull.bounding_radius
+    p = np.array(points) * size
+    a = hull.vertices
+    e = np.roll(a, -1, axis=0) - a
+    rel = p[:, None, :] - a[None, :, :]
+    along = (rel * e).sum(axis=-1) / (e * e).sum(axis=-1)
+    across = np.abs(e[:, 0] * rel[..., 1] - e[:, 1] * rel[..., 0]) / np.hypot(e[:, 0], e[:, 1])
+    to_start = np.hypot(rel[..., 0], rel[..., 1])
+    to_end = np.roll(to_start, -1, axis=1)
+    edge_distance = np.where(along < 0.0, to_start, np.where(along > 1.0, to_end, across))
+    distance = hull.signed_distance(p[:, 0], p[:, 1], (0.0, 0.0))
+    np.testing.assert_allclose(np.abs(distance), edge_distance.min(axis=1), rtol=0, atol=10 * ROUND_OFF * size)
+
+
 def test_world_vertices_rotate_about_the_centroid():
     box = Polygon.rectangle(2.0, 1.0)
     world = box.world_vertices((3.0, 4.0), math.pi / 2)

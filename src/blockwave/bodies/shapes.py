@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 __all__ = ["Disc", "Polygon", "Placement"]
 
@@ -184,35 +185,54 @@ class Polygon:
     def signed_distance(self, x, y, center, angle: float = 0.0) -> np.ndarray:
         """Distance from (x, y) to the polygon's boundary, negative inside."""
         u, v = _to_body_frame(x, y, center, angle)
-        qu, qv = self._closest_boundary_point(u, v)
+        qu, qv, inside = self._closest_boundary_point(u, v)
         distance = np.hypot(u - qu, v - qv)
-        return np.where(self.contains(x, y, center, angle), -distance, distance)
+        return np.where(inside, -distance, distance)
 
     def closest_point(self, x, y, center, angle: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Closest point of the polygon's boundary to (x, y), world coordinates."""
         u, v = _to_body_frame(x, y, center, angle)
-        return _to_world_frame(*self._closest_boundary_point(u, v), center, angle)
+        return _to_world_frame(*self._closest_boundary_point(u, v)[:2], center, angle)
 
     def _edges(self):
         return zip(self.vertices, np.roll(self.vertices, -1, axis=0), strict=True)
 
-    def _closest_boundary_point(self, u, v) -> tuple[np.ndarray, np.ndarray]:
-        """Closest boundary point to body-frame points (u, v), body frame."""
-        best = np.full(np.broadcast(u, v).shape, np.inf)
-        best_u, best_v = np.zeros_like(best), np.zeros_like(best)
-        for (ax, ay), (bx, by) in self._edges():
-            ex, ey = bx - ax, by - ay
-            t = np.clip(((u - ax) * ex + (v - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
-            qu, qv = ax + t * ex, ay + t * ey
-            d2 = (u - qu) ** 2 + (v - qv) ** 2
-            closer = d2 < best
-            best = np.where(closer, d2, best)
-            best_u, best_v = np.where(closer, qu, best_u), np.where(closer, qv, best_v)
-        return best_u, best_v
+    def _closest_boundary_point(self, u, v) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Closest boundary point to body-frame points (u, v), body frame, and whether each point
+        lies in the closed polygon (:func:`_boundary_points`)."""
+        shape = np.broadcast(u, v).shape
+        flat_u, flat_v = (np.ascontiguousarray(np.broadcast_to(a, shape), dtype=np.float64).ravel() for a in (u, v))
+        qu, qv, inside = _boundary_points(np.ascontiguousarray(self.vertices, dtype=np.float64), flat_u, flat_v)
+        return qu.reshape(shape), qv.reshape(shape), inside.reshape(shape)
 
     def rotated_vertices(self, angle: float) -> np.ndarray:
         """Vertices (n, 2) rotated by ``angle``, still relative to the centroid."""
         return self.vertices @ _rotation(angle).T
+
+
+@njit(cache=True)
+def _boundary_points(vertices, u, v):
+    """Per point (u[k], v[k]) (body frame): the closest point of the boundary of the convex
+    counter-clockwise polygon ``vertices`` (n, 2), the foot of the perpendicular on each edge,
+    ``t = clip(((p - a).e) / (e.e), 0, 1)``, the nearest of them, the first edge's on a tie; and
+    whether the point is on the inner side of every edge, ``e x (p - a) >= 0`` (the closed
+    polygon). A loop over the points and edges: a contact query asks for a few points, where
+    array operations per edge cost microseconds each."""
+    n = vertices.shape[0]
+    qu, qv, inside = np.zeros(u.size), np.zeros(u.size), np.ones(u.size, dtype=np.bool_)
+    for k in range(u.size):
+        best = np.inf
+        for e in range(n):
+            ax, ay = vertices[e, 0], vertices[e, 1]
+            bx, by = vertices[(e + 1) % n, 0], vertices[(e + 1) % n, 1]
+            ex, ey = bx - ax, by - ay
+            t = min(max(((u[k] - ax) * ex + (v[k] - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+            cu, cv = ax + t * ex, ay + t * ey
+            d2 = (u[k] - cu) ** 2 + (v[k] - cv) ** 2
+            if d2 < best:
+                best, qu[k], qv[k] = d2, cu, cv
+            inside[k] &= ex * (v[k] - ay) - ey * (u[k] - ax) >= 0.0
+    return qu, qv, inside
 
 
 def _shoelace_terms(vertices: np.ndarray) -> np.ndarray:
