@@ -12,9 +12,9 @@ blitting, "Faster rendering by using blitting" in its user guide): the images, t
 surface contour and the arrows, updated in place, the axes' frame over them and the
 title. The pixels are those of drawing the frame whole (tests/test_canvas.py). A run's
 frames and a movie use one canvas each; a PNG is the canvas's pixels written by
-matplotlib's ``imsave`` at zlib level :data:`PNG_COMPRESSION` (``savefig``'s 6 takes 62 ms
-for an 800 x 900 frame, 3 takes 21 ms for a file 6 % larger), under a temporary name
-renamed over the target.
+matplotlib's ``imsave`` at zlib level :data:`PNG_COMPRESSION` (a third of the time of
+``savefig``'s 6 for a file a few per cent larger, docs/measurements.md), under a temporary
+name renamed over the target.
 """
 
 from __future__ import annotations

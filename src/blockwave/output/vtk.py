@@ -10,7 +10,7 @@ vectors with components ``(ux, uy, 0)``. The arrays are raw binary in an
 ``AppendedData`` block (``header_type="UInt64"``: each array is preceded by its byte
 count), x fastest (Fortran order), native byte order. A vector is handed to pyevtk
 already interleaved (ux, uy, 0 per cell) as one array: its tuple form packs the
-components value by value in Python, 16 of the 18 ms of a 276 x 48 snapshot.
+components value by value in Python, most of a snapshot's time (docs/measurements.md).
 
 After every snapshot ``fields.pvd`` is rewritten atomically: a ParaView data
 collection (https://www.paraview.org/Wiki/ParaView/Data_formats#PVD_File_Format)
