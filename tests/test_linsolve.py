@@ -1,7 +1,11 @@
 """Linear-solver backends on real augmented-Lagrangian momentum matrices (flow/linsolve.py)."""
 
 import importlib.util
+import os
+import subprocess
+import sys
 
+import numba
 import numpy as np
 import pytest
 
@@ -15,6 +19,7 @@ from blockwave.flow.linsolve import (
     require_finite,
 )
 from blockwave.simulation import Simulation
+from blockwave.threads import available_threads
 
 STEPS = 4
 MINIMAL = 'name = "x"\n[domain]\nsize = [1.0, 0.5]\ncells = [20, 10]\n[time]\nend = 0.1\n'
@@ -142,3 +147,50 @@ def test_a_system_that_is_not_finite_is_refused_before_any_backend(bad):
     with pytest.raises(NotConverged, match="the momentum matrix holds values that are not finite"):
         require_finite(values, "momentum matrix")
     require_finite(np.array([1.0, -1e308]), "momentum matrix")  # large but finite: no refusal
+
+
+PARDISO_ONLY = pytest.mark.skipif(not _available("pardiso"), reason="pypardiso not installed")
+
+
+@PARDISO_ONLY
+@pytest.mark.skipif(available_threads() < 2 or "MKL_NUM_THREADS" in os.environ, reason="needs 2 threads for MKL")
+def test_pardiso_follows_the_run_threads_and_solves_after_they_change(systems):
+    # MKL's count is the process's; PARDISO's two-level factorisation plans for the threads of its
+    # analysis, and factors made on fewer threads than the plan solved this run's first step to 1e81 m/s
+    solver = linear_solver("pardiso")
+    before = numba.get_num_threads()
+    try:
+        for threads in (2, 1, 2):
+            numba.set_num_threads(threads)
+            for matrix, rhs in systems[:2]:
+                factors = solver.factorize(matrix)
+                assert solver._mkl.libmkl.MKL_Get_Max_Threads() == threads
+                for b in rhs:
+                    assert _relative_residual(matrix, factors.solve(b), b) <= RELATIVE_RESIDUAL
+    finally:
+        numba.set_num_threads(before)
+
+
+def _digest_on_two_threads() -> str:
+    """SHA-256 of u, v, p and the water after 6 augmented-Lagrangian steps of the 48² dam break with
+    obstacle, in a child process with two threads for Numba and MKL."""
+    program = (
+        "import hashlib, numpy as np; from blockwave.case import Case; from blockwave.simulation import Simulation;"
+        "s = Simulation(Case.load('dam-break-obstacle', ['domain.cells=[48,48]', 'output.fields=false',"
+        " 'time.cfl=0.9', 'time.dt_max=0.01']), quiet=True); [s.advance(s.next_dt()) for _ in range(6)];"
+        "print(hashlib.sha256(b''.join(np.ascontiguousarray(a).tobytes()"
+        " for a in (s.state.u, s.state.v, s.state.p, s.state.water))).hexdigest())"
+    )
+    environment = {key: value for key, value in os.environ.items() if key != "MKL_NUM_THREADS"}
+    environment["NUMBA_NUM_THREADS"] = "2"
+    child = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, env=environment)
+    assert child.returncode == 0, child.stderr[-2000:]
+    return child.stdout.split()[-1]
+
+
+@PARDISO_ONLY
+@pytest.mark.slow  # two child processes, about 4 s each
+def test_pardiso_on_two_threads_gives_the_same_bits_in_every_run():
+    # what a restart on the same threads relies on; PARDISO's default one-level factorisation
+    # failed this (its threads take the tasks in the order they come)
+    assert _digest_on_two_threads() == _digest_on_two_threads()

@@ -12,7 +12,8 @@ for bit when their digests are equal.
 
 Digests depend on the machine (CPU kernels, MKL build), so compare two revisions on one
 machine, as ``--base`` does; the linear solver runs on one thread (``MKL_NUM_THREADS=1``)
-since PARDISO's threaded reductions differ in the last bits between runs.
+since PARDISO's bits depend on its thread count, so digests made on machines of different
+cores still compare.
 """
 
 from __future__ import annotations

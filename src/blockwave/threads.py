@@ -10,7 +10,9 @@ products, a mean) adds each row's cells in order, a row per thread, then the row
 order on one thread, and a maximum is taken per row and then over the rows
 (:mod:`blockwave.reductions`). Numba's static schedule splits the rows among the threads; the
 answers are bit for bit the same for every thread count, so a run restarts bit for bit on any
-number of threads. A level or field of fewer than
+number of threads. MKL PARDISO, the augmented Lagrangian's default linear solver, runs on the
+same count (:mod:`blockwave.flow.linsolve`); its bits are the same in every run on one count and
+differ from one count to another, so that scheme restarts bit for bit on the run's count. A level or field of fewer than
 :data:`~blockwave.constants.PARALLEL_CELLS` cells runs the serial form of a kernel: waking the
 threads costs a few microseconds per kernel, more than a sweep over a few thousand cells.
 

@@ -24,8 +24,10 @@ matrices from 32^2 to 256^2, the iterative ones stop at :data:`KRYLOV_RTOL`.
   step (the operator fixes the CSR slots), so the ordering and symbolic factorisation
   (phase 11) are done once and each step only refactorises numerically (phase 22); a
   solve is phase 33 alone. MKL is called directly with the 1-based int32 indices made
-  once per pattern. One thread unless ``MKL_NUM_THREADS`` says otherwise: on a shared
-  machine threads cost more than they give.
+  once per pattern. PARDISO runs on the run's threads (``[solver] threads``, unless
+  ``MKL_NUM_THREADS`` says otherwise) with its two-level factorisation (``iparm[23] = 1``):
+  measured, the same bits in every run on a given count, and from one count to another
+  different bits in the last places (docs/measurements.md gives the size).
 * ``"superlu"``: sparse LU with partial pivoting (Li 2005, ACM TOMS 31, 302) through
   :func:`scipy.sparse.linalg.splu`, ordering ``MMD_AT_PLUS_A`` (minimum degree on
   A + A^T), diagonal pivot threshold 0.01 and SymmetricMode: the matrix is structurally
@@ -75,10 +77,12 @@ MKL_THREADING_INTEL = 0  # mkl_set_threading_layer: the Intel OpenMP layer, MKL'
 # [10] = 0, [12] = 0: no scaling, no weighted matching. MKL computes those two from the matrix values in the
 # analysis (phase 11), which runs once per pattern, so the factors would depend on the first step's values and a
 # restarted run would leave the uninterrupted one in the last bits. Without them the analysis depends on the
-# pattern alone; the matrix is diagonally heavy. iparm[7], the steps of iterative refinement, is the backend's:
-# none for "pardiso", one for "pardiso-refined" (docs/measurements.md).
-PARDISO_IPARM_SLOTS = (0, 1, 9, 10, 12)
-PARDISO_IPARM = (1, 2, 13, 0, 0)
+# pattern alone; the matrix is diagonally heavy. [23] = 1: the two-level factorisation, whose results on
+# several threads are the same bits from run to run (the default one-level factorisation's are not) and which
+# is the faster on 2 threads (docs/measurements.md).
+# iparm[7], the steps of iterative refinement, is the backend's: none for "pardiso", one for "pardiso-refined".
+PARDISO_IPARM_SLOTS = (0, 1, 9, 10, 12, 23)
+PARDISO_IPARM = (1, 2, 13, 0, 0, 1)
 SUPERLU_OPTIONS = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.01, "options": {"SymmetricMode": True}}
 
 
@@ -173,13 +177,23 @@ class Pardiso:
         self._error = PyPardisoError
         self._mkl.iparm[list(PARDISO_IPARM_SLOTS)] = PARDISO_IPARM
         self._mkl.iparm[7] = refinement_steps
-        if "MKL_NUM_THREADS" not in os.environ:
-            self._mkl.libmkl.MKL_Set_Num_Threads(1)
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
+        self._threads = 0  # MKL's threads at the analysis
         self._arguments: tuple | None = None
         self.factorizations = 0
         self.krylov_iterations = 0
         weakref.finalize(self, self._mkl.free_memory, True)
+
+    def _run_threads(self) -> int:
+        """Set MKL to the run's threads (:mod:`blockwave.threads`), unless ``MKL_NUM_THREADS`` sets its
+        own, and return the count. Set at every factorisation, as MKL's count is one for the whole
+        process; the analysis is redone when it changes, since the two-level factorisation's plan
+        is made for the threads of the analysis (factors on fewer threads than that plan are wrong)."""
+        if "MKL_NUM_THREADS" not in os.environ:
+            import numba
+
+            self._mkl.libmkl.MKL_Set_Num_Threads(numba.get_num_threads())
+        return int(self._mkl.libmkl.MKL_Get_Max_Threads())
 
     def _same_pattern(self, matrix: csr_matrix) -> bool:
         if self._pattern is None:
@@ -237,9 +251,11 @@ class Pardiso:
     def factorize(self, matrix: csr_matrix) -> Factorization:
         matrix = matrix if matrix.has_sorted_indices else matrix.sorted_indices()
         matrix = matrix.astype(np.float64, copy=False)
-        if not self._same_pattern(matrix):
+        threads = self._run_threads()
+        if threads != self._threads or not self._same_pattern(matrix):
             self._bind(matrix)
             self._call(11, matrix, np.zeros(matrix.shape[0]))
+            self._threads = threads
         self._call(22, matrix, np.zeros(matrix.shape[0]))
         self.factorizations += 1
         return _Solve(lambda b, x0: self._call(33, matrix, b))
