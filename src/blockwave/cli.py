@@ -23,6 +23,7 @@ folder draws one of its results (:mod:`blockwave.study.cli`).
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import warnings
 from pathlib import Path
@@ -109,6 +110,18 @@ def thread_count(text: str) -> int:
 def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A warning as one ``blockwave: warning: ...`` line on stderr (no source line quoted)."""
     print(f"blockwave: warning: {one_line(f'{category.__name__}: {message}')}", file=file or sys.stderr)
+
+
+def command_line() -> None:
+    """The ``blockwave`` program (and ``python -m blockwave``): :func:`main` on the process's
+    arguments, then exit with its code. The objects still alive are first moved out of the
+    garbage collector's reach (:func:`gc.freeze`): the interpreter's finalisation would otherwise
+    run full collections over the heap a run leaves (Numba's and matplotlib's objects), 0.4 s of
+    every command (docs/measurements.md), to free memory the exit returns anyway. Nothing a run
+    writes waits on it: the commands close their files, and atexit handlers still run."""
+    code = main()
+    gc.freeze()
+    sys.exit(code)
 
 
 def main(argv: list[str] | None = None) -> int:
