@@ -1,12 +1,14 @@
 """The momentum matrix: assembly against a matrix-free reference, fixed pattern, second order."""
 
+import numba
 import numpy as np
 import pytest
 
 from blockwave.flow.differential import divergence
 from blockwave.flow.lagrangian import ALSettings, al_step
-from blockwave.flow.momentum_matrix import MomentumOperator
+from blockwave.flow.momentum_matrix import ROW_BLOCK, MomentumOperator
 from blockwave.grid import BOTTOM, LEFT, OPEN, RIGHT, TOP, Boundary, Grid
+from blockwave.threads import available_threads
 from test_boundary import KIND_SETS, G, cv_lengths, padded_reference, random_problem
 from test_state import step_inputs
 
@@ -92,6 +94,34 @@ def test_assembled_matrix_equals_matrix_free_reference(kinds):
     scale = np.abs(dense).max()
     np.testing.assert_allclose(dense, columns, atol=1e-9 * scale, rtol=0)
     np.testing.assert_allclose(-const, offset, atol=1e-9 * scale, rtol=0)
+
+
+def test_every_block_of_rows_matches_the_reference_on_every_thread_count():
+    """30 x 20 cells, 1250 rows: five blocks of ROW_BLOCK rows filled by the threads. A x for
+    random x matches the reference (round-off, as above), bit for bit on one thread and on all."""
+    rng = np.random.default_rng(5)
+    grid = Grid(30, 20, 1.5, 1.0)
+    boundary, f, x_n = random_problem(rng, grid, KIND_SETS[1])
+    operator = MomentumOperator(grid, boundary)
+    fields = (f["rho_u"], f["rho_v"], f["mu_c"], f["mu_k"], f["r"], f["dt"])
+    assembled = []
+    before = numba.get_num_threads()
+    try:
+        for threads in sorted({1, available_threads()}):
+            numba.set_num_threads(threads)
+            assembled.append(operator.assemble(boundary, *grid.unpack(x_n), *fields))
+    finally:
+        numba.set_num_threads(before)
+    matrix, const = assembled[0]
+    assert matrix.shape[0] > 4 * ROW_BLOCK
+    for other, other_const in assembled[1:]:
+        assert np.array_equal(other.data, matrix.data) and np.array_equal(other_const, const)
+    offset = reference_operator(grid, boundary, x_n, np.zeros(x_n.size), *fields)
+    np.testing.assert_allclose(-const, offset, atol=1e-9 * np.abs(matrix.data).max(), rtol=0)
+    for x in rng.standard_normal((3, x_n.size)):
+        expected = reference_operator(grid, boundary, x_n, x, *fields) - offset
+        scale = np.abs(matrix.data).max() * np.abs(x).max()
+        np.testing.assert_allclose(matrix @ x, expected, atol=1e-9 * scale, rtol=0)
 
 
 def test_pattern_is_fixed_across_steps():

@@ -41,7 +41,7 @@ def first(self, dt):
         print(f"FIRST STEP {first.at!r}", file=sys.stderr)
     return advance(self, dt)
 simulation.Simulation.advance = first
-sys.exit(cli.main(sys.argv[1:]))
+cli.command_line()
 """
 FLOOR_KERNEL = """
 import numba

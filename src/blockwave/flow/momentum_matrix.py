@@ -26,13 +26,14 @@ grid and the boundary kinds and is built once (:func:`_stencil_pattern`), with e
 for each of its 9 neighbours (the 5 of its component, the 4 of the other at the ends of its
 CV) and the factor (±1) with which a ghost neighbour folds onto the unknown it mirrors. Each
 step computes the 27 terms of every row (:func:`_cv_terms`) and adds them
-into their slots in one fixed order, so that the values are reproducible bit for bit.
+into their slots in one fixed order, so that the values are reproducible bit for bit; the rows
+are filled in blocks shared among the threads (:mod:`blockwave.threads`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.sparse import csr_matrix
 
 from ..grid import BOTTOM, LEFT, RIGHT, TOP, Boundary, Grid
@@ -60,6 +61,7 @@ _V_NEIGHBOURS = ((-1, 0), (0, -1), (0, 0), (0, 1), (1, 0), (0, -1), (0, 0), (1, 
 _U_TERMS = np.array([P, E, P, E, P, E, P, NE, SE, W, P, W, P, P, W, NW, SW, N, P, S, N, P, S, NE, NW, SE, SW])
 _V_TERMS = np.array([P, N, P, N, P, NE, NW, N, P, S, P, S, P, SE, SW, P, S, E, P, W, E, P, W, NE, SE, NW, SW])
 _TERMS = 27
+ROW_BLOCK = 256  # rows of a task of the parallel assembly
 _IDENTITY_ROW = -1  # in the ghost masks of :func:`_stencil_pattern`
 
 
@@ -218,20 +220,13 @@ def _identity_value(row, bc):
     return normal[BOTTOM if j == 0 else TOP, i]
 
 
-@njit(cache=True, error_model="numpy")
-def _fill_csr(
-    indptr, slots, scales, ghosts, data, const, bc, dx, dy, xn, rho_u, rho_v, mu_c, mu_k, r, carried_u, carried_v, dt
-):
-    """The matrix values into ``data`` (zeros) and the right-hand-side constants: each row's
-    terms times the factors ``a`` of their neighbours, summed into the neighbours' slots in the
-    order of the terms, and ``-sum_k term_k b_k`` over the ghost and Dirichlet neighbours;
-    ``carried_u``, ``carried_v``: 1.0 on the CVs that move with a body, whose faces carry no flux."""
-    Un, Vn = padded(xn, bc)
-    Ru, Rv = padded_density(rho_u, rho_v)
-    Hu, Hv = padded_density(carried_u, carried_v)
+@njit(cache=True, inline="always")
+def _fill_rows(rows, indptr, slots, scales, ghosts, data, const, bc, dx, dy, Un, Vn, Ru, Rv, Hu, Hv, mu_c, mu_k, r, dt):
+    """Rows ``rows[0] <= row < rows[1]`` of :func:`_fill_csr`: each row writes only its own
+    slots of ``data`` and its own ``const``, so blocks of rows may be filled in any order."""
     terms = np.empty(_TERMS)
     b = np.empty(9)
-    for row in range(indptr.size - 1):
+    for row in range(rows[0], rows[1]):
         first = indptr[row]
         if ghosts[row] == _IDENTITY_ROW:
             data[first], const[row] = 1.0, _identity_value(row, bc)
@@ -247,6 +242,30 @@ def _fill_csr(
                 b[k] = _resolve(row, k, bc)[2] if ghosts[row] & (1 << k) else 0.0
             for k in range(_TERMS):
                 const[row] -= terms[k] * b[neighbours[k]]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _fill_csr(
+    indptr, slots, scales, ghosts, data, const, bc, dx, dy, xn, rho_u, rho_v, mu_c, mu_k, r, carried_u, carried_v, dt
+):
+    """The matrix values into ``data`` (zeros) and the right-hand-side constants: each row's
+    terms times the factors ``a`` of their neighbours, summed into the neighbours' slots in the
+    order of the terms, and ``-sum_k term_k b_k`` over the ghost and Dirichlet neighbours;
+    ``carried_u``, ``carried_v``: 1.0 on the CVs that move with a body, whose faces carry no flux.
+
+    In blocks of ROW_BLOCK rows shared among the threads, so each row's numbers are the same on
+    any thread count. Parallel at every size: as a parallel loop the rows take half the time of
+    a serial loop even on one thread (docs/measurements.md), and starting a region
+    (microseconds) is small beside a block's work."""
+    Un, Vn = padded(xn, bc)
+    Ru, Rv = padded_density(rho_u, rho_v)
+    Hu, Hv = padded_density(carried_u, carried_v)
+    n = indptr.size - 1
+    for block in prange((n + ROW_BLOCK - 1) // ROW_BLOCK):
+        rows = (block * ROW_BLOCK, min((block + 1) * ROW_BLOCK, n))
+        _fill_rows(
+            rows, indptr, slots, scales, ghosts, data, const, bc, dx, dy, Un, Vn, Ru, Rv, Hu, Hv, mu_c, mu_k, r, dt
+        )
 
 
 class MomentumOperator:
