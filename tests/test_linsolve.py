@@ -1,5 +1,6 @@
 """Linear-solver backends on real augmented-Lagrangian momentum matrices (flow/linsolve.py)."""
 
+import gc
 import importlib.util
 import os
 import subprocess
@@ -194,3 +195,12 @@ def test_pardiso_on_two_threads_gives_the_same_bits_in_every_run():
     # what a restart on the same threads relies on; PARDISO's default one-level factorisation
     # failed this (its threads take the tasks in the order they come)
     assert _digest_on_two_threads() == _digest_on_two_threads()
+
+
+@PARDISO_ONLY
+@pytest.mark.filterwarnings("error::pytest.PytestUnraisableExceptionWarning")
+def test_a_pardiso_solver_freed_before_any_factorisation_raises_nothing():
+    # a run's scheme is built before its first step: MKL fails (-2) to free a two-level handle never analysed
+    solver = linear_solver("pardiso")
+    del solver
+    gc.collect()

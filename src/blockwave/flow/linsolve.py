@@ -180,9 +180,9 @@ class Pardiso:
         self._pattern: tuple[np.ndarray, np.ndarray] | None = None
         self._threads = 0  # MKL's threads at the analysis
         self._arguments: tuple | None = None
+        self._release = None  # frees MKL's memory once there is some: freeing a handle never analysed fails
         self.factorizations = 0
         self.krylov_iterations = 0
-        weakref.finalize(self, self._mkl.free_memory, True)
 
     def _run_threads(self) -> int:
         """Set MKL to the run's threads (:mod:`blockwave.threads`), unless ``MKL_NUM_THREADS`` sets its
@@ -256,6 +256,7 @@ class Pardiso:
             self._bind(matrix)
             self._call(11, matrix, np.zeros(matrix.shape[0]))
             self._threads = threads
+            self._release = self._release or weakref.finalize(self, self._mkl.free_memory, True)
         self._call(22, matrix, np.zeros(matrix.shape[0]))
         self.factorizations += 1
         return _Solve(lambda b, x0: self._call(33, matrix, b))
