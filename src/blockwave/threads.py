@@ -12,9 +12,10 @@ order on one thread, and a maximum is taken per row and then over the rows
 answers are bit for bit the same for every thread count, so a run restarts bit for bit on any
 number of threads. MKL PARDISO, the augmented Lagrangian's default linear solver, runs on the
 same count (:mod:`blockwave.flow.linsolve`); its bits are the same in every run on one count and
-differ from one count to another, so that scheme restarts bit for bit on the run's count. A level or field of fewer than
-:data:`~blockwave.constants.PARALLEL_CELLS` cells runs the serial form of a kernel: waking the
-threads costs a few microseconds per kernel, more than a sweep over a few thousand cells.
+differ from one count to another, so that scheme restarts bit for bit on the run's count. A
+level or field of fewer than :data:`~blockwave.constants.PARALLEL_CELLS` cells runs the serial
+form of a kernel: waking the threads costs a few microseconds per kernel, more than a sweep over
+a few thousand cells.
 
 The count: ``blockwave run --threads N``, else the case's ``[solver] threads``, else (0) all
 that Numba may use, ``NUMBA_NUM_THREADS`` (default: the machine's cores). A study's points run

@@ -184,7 +184,7 @@ class Pardiso:
         self.factorizations = 0
         self.krylov_iterations = 0
 
-    def _run_threads(self) -> int:
+    def _set_run_threads(self) -> int:
         """Set MKL to the run's threads (:mod:`blockwave.threads`), unless ``MKL_NUM_THREADS`` sets its
         own, and return the count. Set at every factorisation, as MKL's count is one for the whole
         process; the analysis is redone when it changes, since the two-level factorisation's plan
@@ -251,7 +251,7 @@ class Pardiso:
     def factorize(self, matrix: csr_matrix) -> Factorization:
         matrix = matrix if matrix.has_sorted_indices else matrix.sorted_indices()
         matrix = matrix.astype(np.float64, copy=False)
-        threads = self._run_threads()
+        threads = self._set_run_threads()
         if threads != self._threads or not self._same_pattern(matrix):
             self._bind(matrix)
             self._call(11, matrix, np.zeros(matrix.shape[0]))
