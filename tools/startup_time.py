@@ -14,8 +14,9 @@ Beside them, the floor any Numba program of this kind stands on: a process that 
 NumPy and Numba and calls one ``@njit(cache=True)`` kernel of three lines from a warm cache
 (``numba floor``; its first step is the kernel's call), and the same process importing
 NumPy alone (``numpy alone``). Numba's first dispatch loads its typing and lowering
-registries (``numba.np.arraymath`` imports ``scipy.linalg`` for BLAS) and its exit tears
-down LLVM: neither is avoidable by the program.
+registries (``numba.np.arraymath`` imports ``scipy.linalg`` for BLAS), which the program cannot
+avoid; both floor processes end as ``blockwave`` does, freezing the heap first (``gc.freeze()``,
+:func:`blockwave.cli.command_line`), so that the interpreter's finalisation does not collect it.
 """
 
 from __future__ import annotations
@@ -59,6 +60,8 @@ if sys.argv[1] == "numba":
     import kernel
     kernel.total(np.ones(3))
 print(f"FIRST STEP {time.time()!r}", file=sys.stderr)
+import gc
+gc.freeze()
 """
 NO_OUTPUTS = ["output.frames=false", "output.fields=false", "output.gauges=[]"]
 RUNS = {
