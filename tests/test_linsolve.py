@@ -192,8 +192,7 @@ def _digest_on_two_threads() -> str:
 @PARDISO_ONLY
 @pytest.mark.slow  # two child processes, about 4 s each
 def test_pardiso_on_two_threads_gives_the_same_bits_in_every_run():
-    # what a restart on the same threads relies on; PARDISO's default one-level factorisation
-    # failed this (its threads take the tasks in the order they come)
+    # what a restart on the same threads relies on; MKL's default one-level factorisation fails it
     assert _digest_on_two_threads() == _digest_on_two_threads()
 
 

@@ -29,7 +29,7 @@ from blockwave.simulation import Simulation
 from blockwave.threads import available_threads, load_tbb
 
 # the disc entering water on 96 x 96 cells: above PARALLEL_CELLS, so the multigrid's finest level
-# runs the parallel sweeps; SuperLU, since multi-threaded PARDISO differs in the last bits by itself
+# runs the parallel sweeps; SuperLU, since PARDISO's last bits depend on its own thread count
 CELLS = (96, 96)
 OVERRIDES = [f"domain.cells=[{CELLS[0]},{CELLS[1]}]", 'solver.linear="superlu"', "output.fields=false"]
 STEPS = {"projection": 12, "augmented-lagrangian": 3}
