@@ -26,11 +26,12 @@ import argparse
 import gc
 import sys
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 from .case import Case, CaseError, shipped_cases
 from .messages import failure_line, one_line
-from .output.runfolder import RunFolderError, prepare_out_folder
+from .output.runfolder import RunFolderError, case_file, prepare_out_folder
 from .study.cli import add_sweep_parser, is_study_folder, plot_study_folder, run_sweep
 from .validation import VALIDATIONS
 
@@ -118,13 +119,15 @@ def command_line() -> None:
     garbage collector's reach (:func:`gc.freeze`): the interpreter's finalisation would otherwise
     run full collections over the heap a run leaves (Numba's and matplotlib's objects), 0.4 s of
     every command (docs/measurements.md), to free memory the exit returns anyway. Nothing a run
-    writes waits on it: the commands close their files, and atexit handlers still run."""
-    code = main()
+    writes waits on it: the commands close their files, and atexit handlers still run. A run's
+    end figures are drawn by a helper forked as it starts (:mod:`blockwave.output.figure_helper`),
+    which a process that may hold other threads (a caller of :func:`main`) does not fork."""
+    code = main(fork_figures=True)
     gc.freeze()
     sys.exit(code)
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, fork_figures: bool = False) -> int:
     warnings.showwarning = show_warning
     parser = build_parser()
     arguments = parser.parse_args(argv)
@@ -140,10 +143,10 @@ def main(argv: list[str] | None = None) -> int:
     if arguments.restart is None:
         if arguments.case is None:
             parser.error("run needs a CASE (or --restart DIR)")
-        return run_case(arguments.case, arguments.out, arguments.overrides + threads, arguments.quiet)
+        return run_case(arguments.case, arguments.out, arguments.overrides + threads, arguments.quiet, fork_figures)
     if arguments.case is not None or arguments.out is not None:
         parser.error("run --restart DIR continues the run in DIR: give no CASE and no --out")
-    return restart_case(arguments.restart, arguments.overrides, arguments.quiet, threads)
+    return restart_case(arguments.restart, arguments.overrides, arguments.quiet, threads, fork_figures)
 
 
 def list_cases() -> int:
@@ -160,7 +163,7 @@ def run_validation(name: str, options: list[str]) -> int:
     return validation.run(name, options)
 
 
-def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: bool) -> int:
+def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: bool, fork_figures: bool = False) -> int:
     try:
         case = Case.load(source, overrides)
         case.check_runnable()
@@ -170,11 +173,13 @@ def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: boo
         return EXIT_BAD_INPUT
     from .compiling import announce_compiling  # numba's event API: loaded with the run, not with the CLI
 
-    with announce_compiling(None if quiet else sys.stderr):
-        return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet)))
+    with _end_figures(case if fork_figures else None) as end_figures, announce_compiling(None if quiet else sys.stderr):
+        return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet), end_figures))
 
 
-def restart_case(run_dir: Path, overrides: list[str], quiet: bool, threads: list[str] = ()) -> int:
+def restart_case(
+    run_dir: Path, overrides: list[str], quiet: bool, threads: list[str] = (), fork_figures: bool = False
+) -> int:
     restart_only = [item for item in overrides if item.partition("=")[0].strip() != "time.end"]
     if restart_only:
         print(
@@ -185,13 +190,14 @@ def restart_case(run_dir: Path, overrides: list[str], quiet: bool, threads: list
     from .compiling import announce_compiling
     from .simulation import Simulation
 
-    with announce_compiling(None if quiet else sys.stderr):
-        try:
-            simulation = Simulation.restart(run_dir, [*overrides, *threads], quiet)
-        except (CaseError, RunFolderError) as error:
-            print(error, file=sys.stderr)
-            return EXIT_BAD_INPUT
-        return _guarded(lambda: _exit_code(simulation))
+    with _end_figures(_saved_case(run_dir) if fork_figures else None) as end_figures:
+        with announce_compiling(None if quiet else sys.stderr):
+            try:
+                simulation = Simulation.restart(run_dir, [*overrides, *threads], quiet)
+            except (CaseError, RunFolderError) as error:
+                print(error, file=sys.stderr)
+                return EXIT_BAD_INPUT
+            return _guarded(lambda: _exit_code(simulation, end_figures))
 
 
 def plot_run(run_dir: Path, metric: str | None = None, against: str | None = None) -> int:
@@ -221,9 +227,35 @@ def _guarded(run) -> int:
         return EXIT_RUN_FAILED
 
 
-def _exit_code(simulation) -> int:
+@contextmanager
+def _end_figures(case: Case | None):
+    """What draws the end figures of a run of ``case``: a forked helper's ``draw``
+    (:mod:`blockwave.output.figure_helper`) where the case draws some and no frames (frames load
+    matplotlib in the run itself) and the helper could fork; else None, the recorder's own."""
+    helper = None
+    if case is not None and not case.output.frames:
+        from .output.figure_helper import FigureHelper
+        from .output.figures import draws_end_figures
+
+        helper = FigureHelper.fork() if draws_end_figures(case) else None
+    try:
+        yield helper.draw if helper is not None else None
+    finally:
+        if helper is not None:
+            helper.close()
+
+
+def _saved_case(run_dir: Path) -> Case | None:
+    """The case a run folder holds, or None where it holds none to read (the restart says why)."""
+    try:
+        return Case.load(case_file(run_dir, "restart"))
+    except (CaseError, RunFolderError):
+        return None
+
+
+def _exit_code(simulation, end_figures=None) -> int:
     """0 for ok, 128 + the signal for an interrupted run, 1 for a diverged one."""
-    status = simulation.run().get("status")
+    status = simulation.run(end_figures).get("status")
     if status == "ok":
         return EXIT_OK
     return EXIT_SIGNAL_BASE + simulation.stopped_by if status == "interrupted" else EXIT_RUN_FAILED

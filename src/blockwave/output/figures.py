@@ -36,6 +36,11 @@ MOVIE = "movie.mp4"
 FIELDS_PVD = "fields.pvd"
 
 
+def draws_end_figures(case: Case) -> bool:
+    """Whether :func:`draw_end_figures` draws anything for the case."""
+    return bool(case.output.gauges or case.body or case.output.movie)
+
+
 def draw_end_figures(run_dir: Path, case: Case, grid: Grid) -> list[Path]:
     """The gauge plot (with gauges) and the movie (with ``movie = true``); returns their paths."""
     drawn = []

@@ -113,8 +113,9 @@ def water_volume(grid: Grid, water: np.ndarray) -> float:
 class Recorder:
     """Owns the output files of one run."""
 
-    def __init__(self, case, grid: Grid, out_dir: Path, ensemble, contacts=None, quiet: bool = False):
+    def __init__(self, case, grid: Grid, out_dir: Path, ensemble, contacts=None, quiet: bool = False, end_figures=None):
         self.case = case
+        self.end_figures = end_figures or draw_end_figures  # (run_dir, case, grid) -> paths drawn
         self.ensemble = ensemble
         self.contacts = contacts
         self.grid = grid
@@ -366,7 +367,7 @@ class Recorder:
                 "max_wall_or_obstacle_penetration_cells": self.contacts.deepest_penetration / h,
             }
         write_json_atomic(self.out_dir / "summary.json", summary)
-        draw_end_figures(self.out_dir, self.case, self.grid)  # after the summary: the wave plots read it
+        self.end_figures(self.out_dir, self.case, self.grid)  # after the summary: the wave plots read it
         self._print_closing_line(summary)
         return summary
 

@@ -1,0 +1,101 @@
+"""A run's end figures drawn by a process forked as the run starts, so that loading matplotlib overlaps the run.
+
+Importing matplotlib's figure and Agg canvas takes about 0.4 s, as long as the whole time loop
+of a small case, and a run without frames needs it only for its end figures
+(:func:`~blockwave.output.figures.draw_end_figures`). So ``blockwave run``
+(:func:`blockwave.cli.command_line`) forks a helper once the case is valid, before the run sets
+up: on the machine's other core the helper imports matplotlib while the run sets up and
+steps, then waits on a pipe. At the end the run sends its folder, the helper draws the end
+figures from that folder's files with the case of its ``case.toml`` (as ``blockwave plot``
+does) and answers with the paths it drew, and the run waits for the answer. Where the helper
+cannot answer (it failed, it was killed), the run draws the figures itself, so a failure reads
+as it does without the helper.
+
+The fork comes before Numba starts its threads and before the run opens a file, in a process
+with one thread; fork without exec is safe for these libraries on Linux alone (macOS advises
+against it), so elsewhere, and in a process with other threads, the run draws its own
+figures. The helper ignores SIGINT (a Ctrl-C stops the run, whose end still draws the
+figures) and exits when the run's end of the pipe closes, whatever ended the run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from ..case import Case
+from .figures import draw_end_figures
+from .runfolder import case_file
+
+
+class FigureHelper:
+    """The forked helper, seen from the run: :meth:`draw` in place of :func:`draw_end_figures`."""
+
+    def __init__(self, pid: int, requests: int, answers: int):
+        self._pid = pid
+        self._requests = os.fdopen(requests, "w")
+        self._answers = os.fdopen(answers, "r")
+
+    @classmethod
+    def fork(cls) -> FigureHelper | None:
+        """A helper waiting for a run's folder, or None where forking is not safe (module docstring)."""
+        if sys.platform != "linux" or threading.active_count() != 1:
+            return None
+        request_read, request_write = os.pipe()
+        answer_read, answer_write = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(request_write)
+            os.close(answer_read)
+            _serve(request_read, answer_write)
+        os.close(request_read)
+        os.close(answer_write)
+        return cls(pid, request_write, answer_read)
+
+    def draw(self, run_dir: Path, case: Case, grid) -> list[Path]:
+        """The end figures of the run in ``run_dir``, drawn by the helper, or here if it cannot."""
+        try:
+            self._requests.write(f"{run_dir}\n")
+            self._requests.flush()
+            answer = self._answers.readline()
+        except OSError:  # the helper is gone: its end of the pipe is closed
+            answer = ""
+        self.close()
+        drawn = json.loads(answer).get("drawn") if answer else None
+        return [Path(path) for path in drawn] if drawn is not None else draw_end_figures(run_dir, case, grid)
+
+    def close(self) -> None:
+        """Close the pipe (the helper then exits) and wait for the helper; idempotent."""
+        if self._pid is None:
+            return
+        for pipe in (self._requests, self._answers):
+            try:
+                pipe.close()
+            except OSError:  # the helper closed its end first: nothing was left to flush to it
+                pass
+        os.waitpid(self._pid, 0)
+        self._pid = None
+
+
+def _serve(requests: int, answers: int) -> None:
+    """The helper's whole life: load matplotlib, draw one folder's end figures on request, exit."""
+    code = 0
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401 - what the figures load
+        from matplotlib.figure import Figure  # noqa: F401
+
+        with os.fdopen(requests, "r") as incoming, os.fdopen(answers, "w") as outgoing:
+            folder = Path(incoming.readline().rstrip("\n"))
+            if folder.name:
+                case = Case.load(case_file(folder, "plot"))
+                drawn = draw_end_figures(folder, case, case.grid())
+                outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
+    except BaseException:  # noqa: BLE001 - whatever failed, the run draws the figures itself
+        code = 1
+    finally:
+        os._exit(code)
