@@ -11,11 +11,13 @@ does) and answers with the paths it drew, and the run waits for the answer. Wher
 cannot answer (it failed, it was killed), the run draws the figures itself, so a failure reads
 as it does without the helper.
 
-The fork comes before Numba starts its threads and before the run opens a file, in a process
-with one thread; fork without exec is safe for these libraries on Linux alone (macOS advises
-against it), so elsewhere, and in a process with other threads, the run draws its own
-figures. The helper ignores SIGINT (a Ctrl-C stops the run, whose end still draws the
-figures) and exits when the run's end of the pipe closes, whatever ended the run.
+The fork comes before Numba starts its threads and before the run opens a file, with no
+Python thread but the main one (the other thread of the OS, NumPy's BLAS pool, is stopped and
+restarted around a fork by its library). A fork without exec is the default of
+:mod:`multiprocessing` on Linux and advised against on macOS, so elsewhere, and in a process
+with other Python threads, the run draws its own figures. The helper ignores SIGINT (a Ctrl-C
+stops the run, whose end still draws the figures) and exits when the run's end of the pipe
+closes, whatever ended the run.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from pathlib import Path
 
 from ..case import Case
@@ -47,7 +50,12 @@ class FigureHelper:
             return None
         request_read, request_write = os.pipe()
         answer_read, answer_write = os.pipe()
-        pid = os.fork()
+        with warnings.catch_warnings():
+            # Python 3.12+ warns on a fork beside any thread of the OS; Python's own are counted above,
+            # and the others at this point are NumPy's BLAS pool, which the library stops and restarts
+            # around a fork (pthread_atfork)
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
         if pid == 0:
             os.close(request_write)
             os.close(answer_read)
