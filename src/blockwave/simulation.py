@@ -363,11 +363,8 @@ class Simulation:
     def run(self, end_figures=None) -> dict:
         """Run to ``time.end`` (or on from a restart's checkpoint), writing the outputs;
         returns the summary. SIGINT or SIGTERM end it after the current step, ``interrupted``.
-        ``end_figures``: what draws the end figures, ``(run_dir, case, grid) -> paths``
-        (:class:`~blockwave.output.figure_helper.FigureHelper`); by default the recorder's own."""
-        recorder = Recorder(
-            self.case, self.grid, self.out_dir, self.ensemble, self.contacts, quiet=self.quiet, end_figures=end_figures
-        )
+        ``end_figures(run_dir, case, grid)`` draws the end figures (default: the recorder's own)."""
+        recorder = Recorder(self.case, self.grid, self.out_dir, self.ensemble, self.contacts, self.quiet, end_figures)
         if self._resumed_recorder is None:
             recorder.start(self.state, self.solid)
         else:
