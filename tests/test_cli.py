@@ -149,7 +149,7 @@ def test_good_case_reaches_the_simulation_with_its_out_dir(capsys, case_file, tm
     class FakeSimulation:
         stopped_by = signal.SIGINT
 
-        def run(self, end_figures=None):
+        def run(self, figures=None):
             return {"status": calls["status"]}
 
     def fake(case, out_dir, quiet):

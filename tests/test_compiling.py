@@ -28,7 +28,7 @@ from numba import njit
 from blockwave import cli
 
 class CompilingRun:  # stands for a run whose kernels are not in Numba's cache yet
-    def run(self, end_figures=None):
+    def run(self, figures=None):
         njit(lambda x: x + 1)(1)
         return {"status": "ok"}
 

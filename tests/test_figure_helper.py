@@ -13,28 +13,36 @@ import pytest
 from blockwave.case import Case
 from blockwave.output.figure_helper import FigureHelper
 from blockwave.output.figures import draw_end_figures
+from blockwave.output.movie import Movie, write_movie
+from blockwave.output.vtk import read_pvd
 
 # the shipped dam break with its gauges, a few steps, on a coarse grid
 RUN = ["dam-break-obstacle", "--quiet", "--set", "domain.cells=[16,16]", "--set", "time.end=0.02"]
 RUN += ["--set", "output.frames=false", "--set", "output.fields=false"]
 FIGURES = ("gauges.png", "surface_xt.png")
+MOVIE = ["--set", "output.fields=true", "--set", "output.every=0.004", "--set", "output.movie=true"]
 # a process with one thread that forks a helper and asks it for the figures of argv[1]; "kill": the helper is
-# killed first, so this process draws them; "keep": this process's own drawing fails, so the helper must draw
+# killed first, so this process draws them; "keep": this process's own drawing fails, so the helper must draw;
+# "stream": the same, the helper told of the snapshots first and unable to encode a movie from the files
 ASK = """
 import os, signal, sys
 from pathlib import Path
 from blockwave.case import Case
-from blockwave.output import figure_helper
+from blockwave.output import figure_helper, figures
+def refuse(*arguments):
+    raise AssertionError("drawn where it should not be")
 folder = Path(sys.argv[1])
 case = Case.load(folder / "case.toml")
+if sys.argv[2] == "stream":
+    figures.write_movie = refuse
 helper = figure_helper.FigureHelper.fork()
 assert helper is not None
 if sys.argv[2] == "kill":
     os.kill(helper._pid, signal.SIGKILL)
 else:
-    def refuse(*arguments):
-        raise AssertionError("the run drew the figures the helper was asked for")
     figure_helper.draw_end_figures = refuse
+if sys.argv[2] == "stream":
+    helper.snapshot_written(folder)
 print(len(helper.draw(folder, case, case.grid())))
 """
 
@@ -97,3 +105,51 @@ def test_a_helper_closed_unasked_exits():
     script = "from blockwave.output.figure_helper import FigureHelper\nFigureHelper.fork().close()\nprint('closed')"
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and done.stdout.strip() == "closed", done.stderr
+
+
+@pytest.fixture(scope="module")
+def movie_run(tmp_path_factory) -> Path:
+    """``blockwave run`` from the shell with a movie, which the helper encodes as the snapshots come."""
+    folder = tmp_path_factory.mktemp("movie") / "run"
+    done = _blockwave("run", *RUN, *MOVIE, "--out", str(folder))
+    assert done.returncode == 0, done.stderr
+    return folder
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+def test_the_movie_encoded_as_the_run_goes_is_the_movie_of_its_files(movie_run, tmp_path):
+    """The movie of the helper, frame by frame during the run, and the one of the finished run's
+    snapshots (:func:`write_movie`) are the same bytes; six snapshots, t = 0 to 0.02 s."""
+    assert len(read_pvd(movie_run / "fields.pvd")) == 6
+    case = Case.load(movie_run / "case.toml")
+    write_movie(movie_run / "fields.pvd", case.grid(), tmp_path / "movie.mp4")
+    assert (movie_run / "movie.mp4").read_bytes() == (tmp_path / "movie.mp4").read_bytes()
+
+
+def test_a_movie_missing_a_snapshot_is_encoded_afresh(movie_run, tmp_path):
+    """A movie whose frames are not every snapshot of fields.pvd, in order, is dropped: the end
+    figures encode the movie from the files."""
+    folder = tmp_path / "run"
+    shutil.copytree(movie_run, folder)
+    (folder / "movie.mp4").unlink()
+    case = Case.load(folder / "case.toml")
+    partial = Movie(case.grid(), folder / "movie.mp4")
+    for t, snapshot in read_pvd(folder / "fields.pvd")[1:]:  # the first snapshot left out
+        partial.add(t, snapshot)
+    draw_end_figures(folder, case, case.grid(), partial)
+    assert (folder / "movie.mp4").read_bytes() == (movie_run / "movie.mp4").read_bytes()
+    assert not [path.name for path in folder.iterdir() if path.name.startswith(".")]
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+def test_the_helper_finishes_the_movie_it_encoded_as_told_of_the_snapshots(movie_run, tmp_path):
+    """Told of the snapshots, the helper encodes the movie itself: neither it nor the run may encode
+    it from the files at the end, and the bytes are those of the run from the shell."""
+    folder = tmp_path / "run"
+    shutil.copytree(movie_run, folder)
+    (folder / "movie.mp4").unlink()
+    done = subprocess.run(
+        [sys.executable, "-c", ASK, str(folder), "stream"], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "3", done.stderr
+    assert (folder / "movie.mp4").read_bytes() == (movie_run / "movie.mp4").read_bytes()

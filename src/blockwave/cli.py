@@ -173,8 +173,8 @@ def run_case(source: str, out_dir: Path | None, overrides: list[str], quiet: boo
         return EXIT_BAD_INPUT
     from .compiling import announce_compiling  # numba's event API: loaded with the run, not with the CLI
 
-    with _end_figures(case if fork_figures else None) as end_figures, announce_compiling(None if quiet else sys.stderr):
-        return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet), end_figures))
+    with _figure_helper(case if fork_figures else None) as figures, announce_compiling(None if quiet else sys.stderr):
+        return _guarded(lambda: _exit_code(_simulation(case, out_dir, quiet), figures))
 
 
 def restart_case(
@@ -190,14 +190,14 @@ def restart_case(
     from .compiling import announce_compiling
     from .simulation import Simulation
 
-    with _end_figures(_saved_case(run_dir) if fork_figures else None) as end_figures:
+    with _figure_helper(_saved_case(run_dir) if fork_figures else None) as figures:
         with announce_compiling(None if quiet else sys.stderr):
             try:
                 simulation = Simulation.restart(run_dir, [*overrides, *threads], quiet)
             except (CaseError, RunFolderError) as error:
                 print(error, file=sys.stderr)
                 return EXIT_BAD_INPUT
-            return _guarded(lambda: _exit_code(simulation, end_figures))
+            return _guarded(lambda: _exit_code(simulation, figures))
 
 
 def plot_run(run_dir: Path, metric: str | None = None, against: str | None = None) -> int:
@@ -228,10 +228,10 @@ def _guarded(run) -> int:
 
 
 @contextmanager
-def _end_figures(case: Case | None):
-    """What draws the end figures of a run of ``case``: a forked helper's ``draw``
-    (:mod:`blockwave.output.figure_helper`) where the case draws some and no frames (frames load
-    matplotlib in the run itself) and the helper could fork; else None, the recorder's own."""
+def _figure_helper(case: Case | None):
+    """A forked helper that draws the figures of a run of ``case`` (:mod:`blockwave.output.figure_helper`)
+    where the case draws end figures and no frames (frames load matplotlib in the run itself) and
+    the helper could fork; else None: the run draws its own."""
     helper = None
     if case is not None and not case.output.frames:
         from .output.figure_helper import FigureHelper
@@ -239,7 +239,7 @@ def _end_figures(case: Case | None):
 
         helper = FigureHelper.fork() if draws_end_figures(case) else None
     try:
-        yield helper.draw if helper is not None else None
+        yield helper
     finally:
         if helper is not None:
             helper.close()
@@ -253,9 +253,9 @@ def _saved_case(run_dir: Path) -> Case | None:
         return None
 
 
-def _exit_code(simulation, end_figures=None) -> int:
+def _exit_code(simulation, figures=None) -> int:
     """0 for ok, 128 + the signal for an interrupted run, 1 for a diverged one."""
-    status = simulation.run(end_figures).get("status")
+    status = simulation.run(figures).get("status")
     if status == "ok":
         return EXIT_OK
     return EXIT_SIGNAL_BASE + simulation.stopped_by if status == "interrupted" else EXIT_RUN_FAILED

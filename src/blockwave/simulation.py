@@ -360,11 +360,11 @@ class Simulation:
         """End :meth:`run` after the current step, ``ok``, with ``reason`` in the summary."""
         self._ended_by = reason
 
-    def run(self, end_figures=None) -> dict:
+    def run(self, figures=None) -> dict:
         """Run to ``time.end`` (or on from a restart's checkpoint), writing the outputs;
         returns the summary. SIGINT or SIGTERM end it after the current step, ``interrupted``.
-        ``end_figures(run_dir, case, grid)`` draws the end figures (default: the recorder's own)."""
-        recorder = Recorder(self.case, self.grid, self.out_dir, self.ensemble, self.contacts, self.quiet, end_figures)
+        ``figures``: who draws the figures (:class:`~blockwave.output.figures.FiguresHere`, the default)."""
+        recorder = Recorder(self.case, self.grid, self.out_dir, self.ensemble, self.contacts, self.quiet, figures)
         if self._resumed_recorder is None:
             recorder.start(self.state, self.solid)
         else:

@@ -9,7 +9,11 @@ steps, then waits on a pipe. At the end the run sends its folder, the helper dra
 figures from that folder's files with the case of its ``case.toml`` (as ``blockwave plot``
 does) and answers with the paths it drew, and the run waits for the answer. Where the helper
 cannot answer (it failed, it was killed), the run draws the figures itself, so a failure reads
-as it does without the helper.
+as it does without the helper. With ``output.movie`` the run also tells the helper of every field
+snapshot it writes, and the helper encodes that snapshot's frame of the movie then
+(:class:`~blockwave.output.movie.Movie`), while the run goes on: at the end the movie only needs
+closing. A movie whose frames are not the snapshots ``fields.pvd`` lists at the end, in order, is
+encoded afresh.
 
 The fork comes before Numba starts its threads and before the run opens a file, with no
 Python thread but the main one (the other thread of the OS, NumPy's BLAS pool, is stopped and
@@ -31,12 +35,17 @@ import warnings
 from pathlib import Path
 
 from ..case import Case
-from .figures import draw_end_figures
+from .figures import FIELDS_PVD, MOVIE, draw_end_figures
+from .movie import Movie
 from .runfolder import case_file
+from .vtk import read_pvd
+
+SNAPSHOT, DRAW = "snapshot", "draw"  # the run's requests: a field snapshot is written; the end figures
 
 
 class FigureHelper:
-    """The forked helper, seen from the run: :meth:`draw` in place of :func:`draw_end_figures`."""
+    """The forked helper, seen from the run: the recorder's figures
+    (:class:`~blockwave.output.figures.FiguresHere` is the other kind)."""
 
     def __init__(self, pid: int, requests: int, answers: int):
         self._pid = pid
@@ -64,17 +73,28 @@ class FigureHelper:
         os.close(answer_write)
         return cls(pid, request_write, answer_read)
 
+    def snapshot_written(self, run_dir: Path) -> None:
+        """Tell the helper that a field snapshot is in ``run_dir`` (it adds it to the movie)."""
+        self._send(SNAPSHOT, run_dir)
+
     def draw(self, run_dir: Path, case: Case, grid) -> list[Path]:
         """The end figures of the run in ``run_dir``, drawn by the helper, or here if it cannot."""
-        try:
-            self._requests.write(f"{run_dir}\n")
-            self._requests.flush()
-            answer = self._answers.readline()
-        except OSError:  # the helper is gone: its end of the pipe is closed
-            answer = ""
+        answer = self._answers.readline() if self._send(DRAW, run_dir) else ""
         self.close()
         drawn = json.loads(answer).get("drawn") if answer else None
         return [Path(path) for path in drawn] if drawn is not None else draw_end_figures(run_dir, case, grid)
+
+    def _send(self, request: str, run_dir: Path) -> bool:
+        """One request line; False once the helper is gone (its end of the pipe closed)."""
+        if self._requests.closed:
+            return False
+        try:
+            self._requests.write(f"{request} {run_dir}\n")
+            self._requests.flush()
+        except OSError:
+            self.close()
+            return False
+        return True
 
     def close(self) -> None:
         """Close the pipe (the helper then exits) and wait for the helper; idempotent."""
@@ -90,7 +110,8 @@ class FigureHelper:
 
 
 def _serve(requests: int, answers: int) -> None:
-    """The helper's whole life: load matplotlib, draw one folder's end figures on request, exit."""
+    """The helper's whole life: load matplotlib; encode the movie's frames as the run's snapshots are
+    written; draw the end figures on request (the movie finished); exit."""
     code = 0
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -98,12 +119,25 @@ def _serve(requests: int, answers: int) -> None:
         from matplotlib.figure import Figure  # noqa: F401
 
         with os.fdopen(requests, "r") as incoming, os.fdopen(answers, "w") as outgoing:
-            folder = Path(incoming.readline().rstrip("\n"))
-            if folder.name:
-                case = Case.load(case_file(folder, "plot"))
-                drawn = draw_end_figures(folder, case, case.grid())
-                outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
+            case = movie = None
+            for line in incoming:
+                request, _, name = line.rstrip("\n").partition(" ")
+                folder = Path(name)
+                case = case or Case.load(case_file(folder, "plot"))  # one run's folder, whatever the line
+                movie = _encoded(movie, folder, case) if case.output.movie else None
+                if request == DRAW:
+                    drawn = draw_end_figures(folder, case, case.grid(), movie)
+                    outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
+                    break
     except BaseException:  # noqa: BLE001 - whatever failed, the run draws the figures itself
         code = 1
     finally:
         os._exit(code)
+
+
+def _encoded(movie: Movie | None, folder: Path, case: Case) -> Movie:
+    """``movie`` (a new one if None) with the frames of the snapshots ``fields.pvd`` lists beyond it."""
+    movie = movie or Movie(case.grid(), folder / MOVIE)
+    for t, snapshot in read_pvd(folder / FIELDS_PVD)[len(movie.encoded) :]:
+        movie.add(t, snapshot)
+    return movie

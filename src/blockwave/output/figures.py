@@ -4,7 +4,8 @@ At the end of a run (:meth:`blockwave.output.recorder.Recorder.finish`, whatever
 status) :func:`draw_end_figures` writes ``gauges.png`` from ``gauges.csv`` and
 ``surface_xt.png`` from ``surface.h5`` when the case has gauges, ``energy.png`` from
 ``series.csv`` and ``bodies.csv`` when it has moving bodies (:mod:`.wave_plots`), and
-``movie.mp4`` from the field snapshots when ``output.movie = true``.
+``movie.mp4`` from the field snapshots when ``output.movie = true`` (or finishes the movie a
+helper encoded as the snapshots were written, :mod:`.figure_helper`).
 ``blockwave plot DIR`` (:func:`redraw`) draws them again from a finished or interrupted
 run's files, and with ``output.frames = true`` the frames ``frames/frame_NNNNN.png`` too,
 one per snapshot of ``fields.pvd`` (so it needs ``output.fields = true``; the run itself
@@ -22,7 +23,7 @@ from ..bodies.shapes import Disc, Polygon
 from ..case import Case
 from ..grid import Grid
 from .canvas import StateCanvas, write_frame_centred
-from .movie import write_movie
+from .movie import Movie, write_movie
 from .plots import write_gauge_plot
 from .profiles import FILE_NAME as PROFILES_FILE
 from .runfolder import RunFolderError, case_file
@@ -41,8 +42,21 @@ def draws_end_figures(case: Case) -> bool:
     return bool(case.output.gauges or case.body or case.output.movie)
 
 
-def draw_end_figures(run_dir: Path, case: Case, grid: Grid) -> list[Path]:
-    """The gauge plot (with gauges) and the movie (with ``movie = true``); returns their paths."""
+class FiguresHere:
+    """A run's figures drawn in its own process: :func:`draw_end_figures` at the end, nothing as it
+    goes (:class:`~blockwave.output.figure_helper.FigureHelper` is the other way)."""
+
+    def snapshot_written(self, run_dir: Path) -> None:
+        """A field snapshot is in ``run_dir``: nothing to do until the end."""
+
+    def draw(self, run_dir: Path, case: Case, grid: Grid) -> list[Path]:
+        return draw_end_figures(run_dir, case, grid)
+
+
+def draw_end_figures(run_dir: Path, case: Case, grid: Grid, movie: Movie | None = None) -> list[Path]:
+    """The gauge plot (with gauges) and the movie (with ``movie = true``); returns their paths.
+    ``movie``: the movie encoded so far, finished if it holds every snapshot of ``fields.pvd`` in
+    order, else dropped and the movie encoded afresh."""
     drawn = []
     if case.output.gauges:
         drawn.append(write_gauge_plot(_needed(run_dir / "gauges.csv", "the gauge plot"), run_dir / GAUGE_PLOT))
@@ -56,7 +70,13 @@ def draw_end_figures(run_dir: Path, case: Case, grid: Grid) -> list[Path]:
         g = -float(case.physics.gravity[1])
         drawn.append(write_energy_plot(run_dir, run_dir / ENERGY_PLOT, body_masses(case), case.fluid_water.density, g))
     if case.output.movie:
-        drawn.append(write_movie(_needed(run_dir / FIELDS_PVD, "the movie"), grid, run_dir / MOVIE))
+        snapshots = _needed(run_dir / FIELDS_PVD, "the movie")
+        if movie is not None and movie.encoded == read_pvd(snapshots):
+            drawn.append(movie.finish())
+        else:
+            if movie is not None:
+                movie.abandon()
+            drawn.append(write_movie(snapshots, grid, run_dir / MOVIE))
     return drawn
 
 

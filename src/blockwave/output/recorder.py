@@ -47,7 +47,7 @@ from ..constants import time_tolerance
 from ..grid import Grid
 from .canvas import StateCanvas, write_frame
 from .energy import ENERGY_COLUMNS, EnergyBudget
-from .figures import draw_end_figures
+from .figures import FiguresHere
 from .gauges import column_heights, front_position, surface_heights
 from .plots import read_gauges
 from .profiles import FILE_NAME as PROFILES_FILE
@@ -113,9 +113,9 @@ def water_volume(grid: Grid, water: np.ndarray) -> float:
 class Recorder:
     """Owns the output files of one run."""
 
-    def __init__(self, case, grid: Grid, out_dir: Path, ensemble, contacts=None, quiet: bool = False, end_figures=None):
+    def __init__(self, case, grid: Grid, out_dir: Path, ensemble, contacts=None, quiet: bool = False, figures=None):
         self.case = case
-        self.end_figures = end_figures or draw_end_figures  # (run_dir, case, grid) -> paths drawn
+        self.figures = figures or FiguresHere()  # told of each field snapshot; draws the end figures
         self.ensemble = ensemble
         self.contacts = contacts
         self.grid = grid
@@ -306,6 +306,7 @@ class Recorder:
                 {"p": state.p, "water": state.water, "solid": solid.fraction, "id": solid.ident},
                 {"velocity": (uc, vc)},
             )
+            self.figures.snapshot_written(self.out_dir)
         if self.output.frames:
             frames = self.out_dir / "frames"
             frames.mkdir(exist_ok=True)
@@ -367,7 +368,7 @@ class Recorder:
                 "max_wall_or_obstacle_penetration_cells": self.contacts.deepest_penetration / h,
             }
         write_json_atomic(self.out_dir / "summary.json", summary)
-        self.end_figures(self.out_dir, self.case, self.grid)  # after the summary: the wave plots read it
+        self.figures.draw(self.out_dir, self.case, self.grid)  # after the summary: the wave plots read it
         self._print_closing_line(summary)
         return summary
 
