@@ -40,6 +40,7 @@ from .movie import Movie
 from .runfolder import case_file
 from .vtk import read_pvd
 
+HELPER_NICENESS = 10  # the helper (and its encoder) gives way to the run's threads wherever they share a core
 SNAPSHOT, DRAW = "snapshot", "draw"  # the run's requests: a field snapshot is written; the end figures
 
 
@@ -115,6 +116,7 @@ def _serve(requests: int, answers: int) -> None:
     code = 0
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+        os.nice(HELPER_NICENESS)
         from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401 - what the figures load
         from matplotlib.figure import Figure  # noqa: F401
 
