@@ -48,38 +48,48 @@ class AndersonMixing:
         self._image = np.empty(size)
         self._count = 0  # mixing calls so far
 
-    def next(self, iterate: np.ndarray, image: np.ndarray) -> np.ndarray:
-        """The next iterate from the current one and its image ``g(iterate)``; ``image`` is not kept."""
+    def next(self, iterate: np.ndarray, image: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The next iterate from the current one and its image ``g(iterate)``, into ``out`` (which may
+        be ``iterate``) when given; ``image`` is not kept."""
         kept = min(self._count, self.depth)
         row = (self._count - 1) % self.depth
-        residual = _record(
-            iterate, image, self._residual, self._image, self._residual_steps, self._image_steps, row, kept
+        out = np.empty_like(image) if out is None else out
+        _next(
+            iterate,
+            image,
+            self._residual,
+            self._image,
+            self._residual_steps,
+            self._image_steps,
+            self._products,
+            row,
+            kept,
+            out,
         )
         self._count += 1
-        if not kept:
-            return image.copy()
-        _update_products(self._products, self._residual_steps, row, kept)
-        return _mixed_image(
-            image, residual, self._residual_steps[:kept], self._image_steps[:kept], self._products[:kept, :kept]
-        )
+        return out
 
 
 @njit(cache=True)
-def _record(iterate, image, residual, last_image, residual_steps, image_steps, row, kept):
-    """The residual ``image - iterate`` of the measured values; with ``kept`` > 0 its change and the
-    image's since the last call written into ``row`` of the differences; the residual and image kept."""
-    measured = residual.size
-    current = np.empty(measured)
-    for n in range(measured):
-        current[n] = image[n] - iterate[n]
+def _next(iterate, image, residual, last_image, residual_steps, image_steps, products, row, kept, out):
+    """One call of :meth:`AndersonMixing.next` in one kernel: the residual ``image - iterate`` of the
+    measured values and, with ``kept`` > 0, its change and the image's since the last call into
+    ``row`` of the differences and the row's dot products; the residual and image kept; ``out`` the
+    image itself on the first call, else the extrapolation (:func:`_mixed_image`)."""
+    for n in range(residual.size):
+        current = image[n] - iterate[n]
+        if kept:
+            residual_steps[row, n] = current - residual[n]
+        residual[n] = current
     if kept:
-        for n in range(measured):
-            residual_steps[row, n] = current[n] - residual[n]
         for n in range(image.size):
             image_steps[row, n] = image[n] - last_image[n]
-    residual[:] = current
     last_image[:] = image
-    return current
+    if not kept:
+        out[:] = image
+        return
+    _update_products(products, residual_steps, row, kept)
+    _mixed_image(image, residual, residual_steps[:kept], image_steps[:kept], products[:kept, :kept], out)
 
 
 @njit(cache=True)
@@ -112,12 +122,13 @@ def _extrapolated(image, residual, residual_steps, image_steps):
     for i in range(kept):
         for j in range(i + 1):
             products[i, j] = products[j, i] = _dot(residual_steps[i], residual_steps[j])
-    return _mixed_image(image, residual, residual_steps, image_steps, products)
+    return _mixed_image(image, residual, residual_steps, image_steps, products, np.empty_like(image))
 
 
 @njit(cache=True)
-def _mixed_image(image, residual, residual_steps, image_steps, products):
-    """:func:`_extrapolated` with the dot products of the residual differences given (``products``)."""
+def _mixed_image(image, residual, residual_steps, image_steps, products, out):
+    """:func:`_extrapolated` with the dot products of the residual differences given (``products``),
+    into ``out``."""
     kept = residual_steps.shape[0]
     scale = np.empty(kept)
     for i in range(kept):
@@ -129,7 +140,7 @@ def _mixed_image(image, residual, residual_steps, image_steps, products):
         for j in range(i + 1):
             gram[i, j] = gram[j, i] = products[i, j] / (scale[i] * scale[j])
     gamma = np.linalg.lstsq(gram, projection, rcond=GRAM_RCOND)[0] / scale
-    out = image.copy()
+    out[:] = image
     for i in range(kept):
         out -= gamma[i] * image_steps[i]
     return out

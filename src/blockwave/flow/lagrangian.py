@@ -171,32 +171,30 @@ def al_step(
     t_factor = time.perf_counter() - start
 
     start = time.perf_counter()
-    p = np.array(p_n, dtype=np.float64)
-    x = x_n
-    rhs, forcing, div = np.empty(x_n.size), np.empty(x_n.size), np.empty(p.shape)  # reused by every iteration
-    mixing = AndersonMixing(settings.acceleration, x.size + p.size, x.size) if settings.acceleration else None
+    n_x = x_n.size
+    iterate = np.concatenate((x_n, np.ravel(p_n).astype(np.float64)))  # (velocity, pressure) in one vector
+    image = np.empty_like(iterate)  # its image by one iteration
+    rhs, forcing, div = np.empty(n_x), np.empty(n_x), np.empty(p_n.shape)  # reused by every iteration
+    mixing = AndersonMixing(settings.acceleration, iterate.size, n_x) if settings.acceleration else None
     converged, iterations = False, 0
     while not converged and iterations < settings.max_iterations:
         iterations += 1
+        if iterations > 1:  # the next iterate from the last one and its image
+            iterate, image = (mixing.next(iterate, image, out=iterate), image) if mixing else (image, iterate)
+        x, p = iterate[:n_x], iterate[n_x:].reshape(p_n.shape)
+        x_next, p_next = image[:n_x], image[n_x:].reshape(p_n.shape)
         forcing = np.subtract(fixed_rhs, packed_gradient(grid, bc, p, forcing), out=forcing)
         rhs = correction(x, rhs)
         rhs += forcing
         require_finite(rhs, "momentum right-hand side")
-        x_next = lu.solve(rhs, x)
-        p_next = p.copy() if mixing else p
+        x_next[:] = lu.solve(rhs, x)
+        p_next[:] = p
         max_div = _uzawa_update(divergence(grid, *grid.unpack(x_next), div), r, p_next)
         converged = max_div * dt <= settings.tolerance
-        x, p = (x_next, p_next) if mixing is None or converged else _mixed(mixing, x, p, x_next, p_next)
     u, v = grid.unpack(x_next)
-    return StepResult(
-        u.copy(), v.copy(), p_next, iterations, max_div, converged, t_assembly, t_factor, time.perf_counter() - start
-    )
-
-
-def _mixed(mixing: AndersonMixing, x, p, x_next, p_next) -> tuple[np.ndarray, np.ndarray]:
-    """The next (velocity, pressure) iterate of the Anderson mixing of (x, p) and its image (x_next, p_next)."""
-    mixed = mixing.next(np.concatenate((x, p.ravel())), np.concatenate((x_next, p_next.ravel())))
-    return mixed[: x.size], mixed[x.size :].reshape(p.shape)
+    t_iterations = time.perf_counter() - start
+    result = (u.copy(), v.copy(), p_next.copy(), iterations, max_div, converged)
+    return StepResult(*result, t_assembly, t_factor, t_iterations)
 
 
 class AugmentedLagrangianScheme:
