@@ -23,7 +23,8 @@ FIGURES = ("gauges.png", "surface_xt.png")
 MOVIE = ["--set", "output.fields=true", "--set", "output.every=0.004", "--set", "output.movie=true"]
 # a process with one thread that forks a helper and asks it for the figures of argv[1]; "kill": the helper is
 # killed first, so this process draws them; "keep": this process's own drawing fails, so the helper must draw;
-# "stream": the same, the helper told of the snapshots first and unable to encode a movie from the files
+# "stream": the same, the helper told of the snapshots first and unable to encode a movie from the files;
+# "broken": told of the snapshots, then a file the end figures need is gone, so both fail
 ASK = """
 import os, signal, sys
 from pathlib import Path
@@ -39,11 +40,18 @@ helper = figure_helper.FigureHelper.fork()
 assert helper is not None
 if sys.argv[2] == "kill":
     os.kill(helper._pid, signal.SIGKILL)
-else:
+elif sys.argv[2] != "broken":
     figure_helper.draw_end_figures = refuse
-if sys.argv[2] == "stream":
+if sys.argv[2] in ("stream", "broken"):
     helper.snapshot_written(folder)
-print(len(helper.draw(folder, case, case.grid())))
+if sys.argv[2] == "broken":
+    (folder / "gauges.csv").unlink()
+    try:
+        helper.draw(folder, case, case.grid())
+    except Exception as error:
+        print(type(error).__name__)
+else:
+    print(len(helper.draw(folder, case, case.grid())))
 """
 
 
@@ -153,3 +161,16 @@ def test_the_helper_finishes_the_movie_it_encoded_as_told_of_the_snapshots(movie
     )
     assert done.returncode == 0 and done.stdout.strip() == "3", done.stderr
     assert (folder / "movie.mp4").read_bytes() == (movie_run / "movie.mp4").read_bytes()
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+def test_a_helper_that_fails_leaves_no_partial_movie_and_the_run_says_why(movie_run, tmp_path):
+    """The helper has begun the movie when a file the end figures need is gone: it drops its partial
+    movie before the run draws the figures itself, which then fails with the run folder's error."""
+    folder = tmp_path / "run"
+    shutil.copytree(movie_run, folder)
+    done = subprocess.run(
+        [sys.executable, "-c", ASK, str(folder), "broken"], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "RunFolderError", done.stderr
+    assert not [path.name for path in folder.iterdir() if path.name.startswith(".")]

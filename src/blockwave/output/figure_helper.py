@@ -122,24 +122,28 @@ def _serve(requests: int, answers: int) -> None:
 
         with os.fdopen(requests, "r") as incoming, os.fdopen(answers, "w") as outgoing:
             case = movie = None
-            for line in incoming:
-                request, _, name = line.rstrip("\n").partition(" ")
-                folder = Path(name)
-                case = case or Case.load(case_file(folder, "plot"))  # one run's folder, whatever the line
-                movie = _encoded(movie, folder, case) if case.output.movie else None
-                if request == DRAW:
-                    drawn = draw_end_figures(folder, case, case.grid(), movie)
-                    outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
-                    break
+            try:
+                for line in incoming:
+                    request, _, name = line.rstrip("\n").partition(" ")
+                    folder = Path(name)
+                    case = case or Case.load(case_file(folder, "plot"))  # one run's folder, whatever the line
+                    if case.output.movie:
+                        movie = movie or Movie(case.grid(), folder / MOVIE)
+                        _encode_new_snapshots(movie, folder)
+                    if request == DRAW:
+                        drawn = draw_end_figures(folder, case, case.grid(), movie)
+                        outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
+                        break
+            finally:  # before the run sees the pipe close: no partial movie of the helper's is left behind
+                if movie is not None:
+                    movie.abandon()
     except BaseException:  # noqa: BLE001 - whatever failed, the run draws the figures itself
         code = 1
     finally:
         os._exit(code)
 
 
-def _encoded(movie: Movie | None, folder: Path, case: Case) -> Movie:
-    """``movie`` (a new one if None) with the frames of the snapshots ``fields.pvd`` lists beyond it."""
-    movie = movie or Movie(case.grid(), folder / MOVIE)
+def _encode_new_snapshots(movie: Movie, folder: Path) -> None:
+    """Add to ``movie`` the frames of the snapshots ``fields.pvd`` lists beyond those it holds."""
     for t, snapshot in read_pvd(folder / FIELDS_PVD)[len(movie.encoded) :]:
         movie.add(t, snapshot)
-    return movie

@@ -37,7 +37,8 @@ class Movie:
         self.target = Path(path)
         self.encoded: list[tuple[float, Path]] = []
         self._canvas = StateCanvas(grid, arrows=False, even=True)
-        self._partial = self.target.with_name(f".{self.target.stem}.partial{self.target.suffix}")
+        # the process in the name: a run and its figure helper never write the same partial file
+        self._partial = self.target.with_name(f".{self.target.stem}.{os.getpid()}.partial{self.target.suffix}")
         self._frames = imageio_ffmpeg.write_frames(
             str(self._partial),
             self._canvas.size,
