@@ -24,7 +24,9 @@
   gauge and the wave-train energy that passed it (:mod:`.wave_metrics`), the largest run-up
   on the slope (:mod:`.runup`, measured every step);
 * ``gauges.png``, ``surface_xt.png`` (with gauges), ``energy.png`` (with bodies) and
-  ``movie.mp4`` (with ``output.movie``) at the end (:mod:`.figures`); ``checkpoint.h5`` is the
+  ``movie.mp4`` (with ``output.movie``) at the end (:mod:`.figures`), by the run's ``figures``:
+  its own process, or a helper told of each field snapshot, which encodes the movie as they come
+  (:mod:`.figure_helper`); ``checkpoint.h5`` is the
   simulation's (:mod:`.checkpoint`), on the schedule :meth:`Recorder.checkpoint_due` keeps.
 
 A restart (:meth:`Recorder.resume`) continues a run in its folder from the recorder's
