@@ -2,7 +2,9 @@
 # `make test` the test suite (on every core: pytest-xdist, a test file per worker), `make test-fast`
 # skips the slow physics validations, `make lint` checks style (ruff), `make format` applies it,
 # `make fuzz` runs the long fuzz profile. Each creates .venv and installs the package first, then
-# compiles the Numba kernels of the shipped runs into their cache (`python -m blockwave.precompile`).
+# compiles its modules' bytecode (an editable install leaves that to the first import, which does
+# not write it where PYTHONDONTWRITEBYTECODE is set) and the Numba kernels of the shipped runs into
+# their cache (`python -m blockwave.precompile`).
 PYTHON ?= python3
 VENV ?= .venv
 CASE ?= landslide-discs
@@ -15,6 +17,7 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m compileall -q src
 	$(BIN)/python -m blockwave.precompile
 	touch $@
 

@@ -21,7 +21,10 @@ import numba
 import pytest
 from hypothesis import settings
 
+from blockwave.kernel_cache import load_kernels_lightly
 from blockwave.threads import available_threads
+
+load_kernels_lightly()  # the kernels load as in a run (blockwave.kernel_cache)
 
 settings.register_profile("fixed", derandomize=True, database=None)
 settings.register_profile("explore", max_examples=1000)

@@ -28,6 +28,7 @@ import importlib
 from typing import Protocol, runtime_checkable
 
 from ..grid import Boundary, Grid
+from ..kernel_cache import load_kernels_lightly
 from ..materials import Materials
 from ..threads import use_threads
 from .state import FaceForcing, FlowState, StepResult
@@ -68,11 +69,13 @@ SCHEMES = {  # the case's [solver] scheme -> (module of this package, class)
 def flow_scheme(solver, grid: Grid, boundary: Boundary) -> FlowScheme:
     """The scheme of a case's ``[solver]`` section (``case.solver``: scheme, tolerance,
     max_iterations, multigrid_iterations, augmentation, limiter, linear) on this grid and boundary,
-    its parallel kernels set to run on ``solver.threads`` threads (:mod:`blockwave.threads`)."""
+    its parallel kernels set to run on ``solver.threads`` threads (:mod:`blockwave.threads`) and
+    loaded from Numba's cache without its compiler's registries (:mod:`blockwave.kernel_cache`)."""
     try:
         module, name = SCHEMES[solver.scheme]
     except KeyError:
         raise ValueError(f"unknown flow scheme {solver.scheme!r}; available: {sorted(SCHEMES)}") from None
     scheme = getattr(importlib.import_module(f"{__package__}.{module}"), name)
+    load_kernels_lightly()
     use_threads(solver.threads)
     return scheme.from_solver(solver, grid, boundary)
