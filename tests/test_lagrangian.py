@@ -235,14 +235,42 @@ def test_anderson_mixing_reaches_the_plain_uzawa_answer_in_fewer_iterations():
     measured from a run stopped at 1e-14 (the fixed point). The mixed run is to be as close
     to it as the plain one (a factor 2 for where the stop falls within an iteration) and to
     take at most 80 % of the iterations (127 against 236 measured: 54 %)."""
+    iterated = "solver.correction=iterated"
     fixed_u, fixed_v, _ = _dam_break_after(
-        15, "solver.acceleration=0", "solver.tolerance=1e-14", "solver.max_iterations=400"
+        15, iterated, "solver.acceleration=0", "solver.tolerance=1e-14", "solver.max_iterations=400"
     )
     scale = max(np.abs(fixed_u).max(), np.abs(fixed_v).max())
     errors, counts = [], []
     for depth in (0, 3):
-        u, v, count = _dam_break_after(15, f"solver.acceleration={depth}")
+        u, v, count = _dam_break_after(15, iterated, f"solver.acceleration={depth}")
         errors.append(max(np.abs(u - fixed_u).max(), np.abs(v - fixed_v).max()) / scale)
         counts.append(count)
     assert errors[1] <= 2.0 * errors[0]
     assert counts[1] <= 0.8 * counts[0]
+
+
+def _relative_gap(run, reference) -> float:
+    """Largest velocity difference between two (u, v, ...) results, relative to the reference's largest speed."""
+    scale = max(np.abs(reference[0]).max(), np.abs(reference[1]).max())
+    return max(np.abs(run[0] - reference[0]).max(), np.abs(run[1] - reference[1]).max()) / scale
+
+
+def test_the_lagged_correction_is_an_order_dt_change_inside_implicit_eulers_own_error():
+    """The collapsing column to t = 0.04 s in 10, 20 and 40 equal steps, the deferred correction
+    lagged (from u^n) and iterated (from each Uzawa iterate): the lagged run's distance from the
+    iterated one is first order in dt — it halves with dt (ratios 0.50 and 0.54 measured; 0.4-0.65
+    allowed) — and smaller than half of what the iterated scheme itself changes when its dt is
+    halved (0.35 and 0.33 of it measured), the part of implicit Euler's own time error a halving
+    shows."""
+    runs = {}
+    for steps in (10, 20, 40):
+        dt = f"{0.04 / steps!r}"
+        for correction in ("lagged", "iterated"):
+            runs[steps, correction] = _dam_break_after(
+                steps, f"solver.correction={correction}", f"time.dt_max={dt}", f"time.dt_initial={dt}"
+            )
+    lag = {steps: _relative_gap(runs[steps, "lagged"], runs[steps, "iterated"]) for steps in (10, 20, 40)}
+    assert 0.4 <= lag[20] / lag[10] <= 0.65 and 0.4 <= lag[40] / lag[20] <= 0.65
+    for steps in (10, 20):
+        own_change = _relative_gap(runs[steps, "iterated"], runs[2 * steps, "iterated"])
+        assert lag[steps] <= 0.5 * own_change

@@ -22,6 +22,9 @@ The defaults of the ``[solver]`` section, which the flow schemes' settings share
 * ``UZAWA_ITERATIONS``, ``MULTIGRID_ITERATIONS``: the caps of the two schemes' pressure
   iterations per step, far above the counts they need (3-20 and 6-17);
 * ``LIMITER``: van Leer's, TVD and second order in smooth flow;
+* ``CORRECTION``: the augmented Lagrangian takes its deferred correction from u^n, once a step
+  ("lagged"), which halves its Uzawa iterations against one taken from each iterate ("iterated";
+  :mod:`blockwave.flow.lagrangian`, docs/measurements.md);
 * ``LINEAR_BACKEND``: MKL PARDISO, the fastest direct solver of the augmented Lagrangian's
   velocity matrix measured here (:mod:`blockwave.flow.linsolve`).
 * ``PARALLEL_CELLS``: a parallel kernel over fewer cells runs its serial form, since waking the
@@ -41,6 +44,7 @@ ANDERSON_DEPTH = 3
 UZAWA_ITERATIONS = 50
 MULTIGRID_ITERATIONS = 100
 LIMITER = "van-leer"
+CORRECTION = "lagged"
 LINEAR_BACKEND = "pardiso"
 
 

@@ -40,6 +40,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from ..constants import (
     ANDERSON_DEPTH,
     AUGMENTATION,
+    CORRECTION,
     DIVERGENCE_TOLERANCE,
     LIMITER,
     LINEAR_BACKEND,
@@ -206,6 +207,11 @@ class Solver(Section):
         " (blockwave.flow.anderson); 0: plain Uzawa",
     )
     limiter: Literal["van-leer", "upwind"] = Field(default=LIMITER, description="convection limiter")
+    correction: Literal["lagged", "iterated"] = Field(
+        default=CORRECTION,
+        description="augmented Lagrangian: the limiter's deferred correction from u^n, once a step (lagged),"
+        " or from each Uzawa iterate (iterated, the implicit limited scheme; twice the iterations)",
+    )
     linear: Literal["pardiso", "pardiso-refined", "superlu", "superlu-reuse", "ilu-gmres"] = Field(
         default=LINEAR_BACKEND, description="augmented-Lagrangian linear solver backend (blockwave.flow.linsolve)"
     )

@@ -4,22 +4,31 @@ Scheme of the paper, eq. (4) (implicit Euler, convection linearised about u^n; t
 prints wrong signs on grad p and on the stress divergence, the equations below are the
 physics): within a step, for k = 0, 1, ...::
 
-    A u^{k+1} = rho_f u^n/dt - G p^k + f + DC(u^k)
+    A u^{k+1} = rho_f u^n/dt - G p^k + f + DC
     p^{k+1}   = p^k - r div u^{k+1}
 
 with ``A = rho_f/dt + rho_f (u^n.grad) - div[mu (grad + grad^T)] - grad(r div)`` from
-:mod:`blockwave.flow.momentum_matrix`, ``f`` the body force per volume on the faces and
-``DC`` the deferred correction of the convective flux (second order, TVD,
-:mod:`blockwave.flow.convection`), evaluated with the latest iterate u^k (u^0 = u^n). A is
-built and factorised once per step (:mod:`blockwave.flow.linsolve`); each iteration is one
-solve. The iteration is the Uzawa algorithm for the saddle point of the augmented Lagrangian
-(Fortin & Glowinski 1983, *Augmented Lagrangian Methods*, North-Holland); it stops when
+:mod:`blockwave.flow.momentum_matrix` (upwind convection, implicit), ``f`` the body force per
+volume on the faces and ``DC`` the deferred correction of the convective flux, the limited
+second-order (TVD) flux less the upwind one (:mod:`blockwave.flow.convection`). A is built and
+factorised once per step (:mod:`blockwave.flow.linsolve`); each iteration is one solve. The
+iteration is the Uzawa algorithm for the saddle point of the augmented Lagrangian (Fortin &
+Glowinski 1983, *Augmented Lagrangian Methods*, North-Holland); it stops when
 ``max|div u| dt <= tolerance`` (the volume change of a cell per step, relative to the cell)
-or after ``max_iterations``. The deferred correction makes the iteration a fixed point in
-(u, p) that contracts by only 0.3-0.65 per iteration at Courant number 0.9 (Uzawa alone:
-1/(1 + K (h k)^2)); Anderson mixing of the iterates (:mod:`blockwave.flow.anderson`,
+or after ``max_iterations``. Anderson mixing of the iterates (:mod:`blockwave.flow.anderson`,
 ``acceleration`` iterates kept, 0: none) takes about a third fewer iterations to the same
 stop (docs/measurements.md).
+
+``[solver] correction`` says which velocity the correction is taken from:
+
+* ``"lagged"`` (the default): ``DC = DC(u^n)``, once a step, the explicit deferred correction
+  (Khosla & Rubin 1974, Comput. Fluids 2, 207): the limited part of the convection is lagged
+  by one step, an O(dt) change, as implicit Euler's own error, and none at a steady state.
+  Each iteration is then Uzawa alone, contracting a divergence mode by
+  ``1/(1 + K (h k)^2)``; on the dam break it takes half the iterations of the iterated form.
+* ``"iterated"``: ``DC = DC(u^k)``, the latest iterate (u^0 = u^n), which converges to the
+  implicit limited scheme; the correction makes the iteration a fixed point in (u, p) that
+  contracts by only 0.3-0.65 per iteration at Courant number 0.9.
 
 Adaptive augmentation (Vincent, Caltagirone, Lubin & Randrianarivelo 2004, Comput.
 Fluids 33, 1273): one Uzawa iteration divides a divergence mode by ``1 + r s``,
@@ -35,16 +44,17 @@ penalised and Brinkman solid alike, whatever the density or viscosity jump. A di
 mode of wavenumber k then contracts by about ``1/(1 + K (h k)^2)`` per iteration when
 density dominates (by ``1/(1 + K)`` when viscosity does), so the slowest, domain-scale
 modes set the count and it grows like (N^2/K) on refinement. Larger K costs round-off
-and, because the deferred correction is iterated along with Uzawa, fewer correction
-sweeps per step; K = 1e4 is the default (iteration counts against K:
+and, where the correction is iterated along with Uzawa, fewer correction sweeps per step;
+K = 1e4 is the default (iteration counts against K:
 docs/measurements.md). The pressure update uses ``r_p = r``, inside the range
 0 < r_p < 2 r in which Uzawa on the augmented Lagrangian converges for uniform r (Fortin &
 Glowinski).
 
 Per step: the matrix (:class:`~blockwave.flow.momentum_matrix.MomentumOperator`), the face
-fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`)
-and the factorisation; per iteration: one solve, the correction of the iterate, ``G p``,
-``D u``, the pressure update, written into buffers kept for the step, and the mixing.
+fluxes of the deferred correction (:class:`~blockwave.flow.convection.ConvectionCorrection`),
+the lagged correction, and the factorisation; per iteration: one solve, the correction of the
+iterate where it is iterated, ``G p``, ``D u``, the pressure update, written into buffers kept
+for the step, and the mixing.
 """
 
 from __future__ import annotations
@@ -60,6 +70,7 @@ from numba import njit
 from ..constants import (
     ANDERSON_DEPTH,
     AUGMENTATION,
+    CORRECTION,
     DIVERGENCE_TOLERANCE,
     LIMITER,
     LINEAR_BACKEND,
@@ -75,6 +86,8 @@ from .linsolve import LinearSolver, linear_solver, require_finite
 from .momentum_matrix import MomentumOperator
 from .state import FaceForcing, FlowState, StepResult
 
+CORRECTIONS = ("lagged", "iterated")  # the deferred correction from u^n, or from each iterate (module docstring)
+
 
 @dataclass
 class ALSettings:
@@ -86,12 +99,15 @@ class ALSettings:
     acceleration: int = ANDERSON_DEPTH  # iterates kept by the Anderson mixing (flow/anderson.py); 0: plain Uzawa
     backend: str = LINEAR_BACKEND  # see flow/linsolve.py
     limiter: str = LIMITER  # or "mc", "upwind" (no deferred correction)
+    correction: str = CORRECTION  # the deferred correction from u^n ("lagged") or from each iterate ("iterated")
     solver: LinearSolver = field(init=False, repr=False, compare=False)  # kept across the steps of a run
 
     def __post_init__(self):
         self.solver = linear_solver(self.backend)
         if self.limiter not in LIMITERS:
             raise ValueError(f"unknown limiter {self.limiter!r}; available: {sorted(LIMITERS)}")
+        if self.correction not in CORRECTIONS:
+            raise ValueError(f"unknown correction {self.correction!r}; available: {sorted(CORRECTIONS)}")
         if not (self.tolerance > 0 and self.max_iterations >= 1 and self.augmentation > 0 and self.acceleration >= 0):
             raise ValueError("tolerance and augmentation must be > 0, max_iterations >= 1, acceleration >= 0")
 
@@ -172,6 +188,7 @@ def al_step(
 
     start = time.perf_counter()
     n_x = x_n.size
+    lagged = correction(x_n, np.empty(n_x)) if settings.correction == "lagged" else None  # DC(u^n)
     iterate = np.concatenate((x_n, np.ravel(p_n).astype(np.float64)))  # (velocity, pressure) in one vector
     image = np.empty_like(iterate)  # its image by one iteration
     rhs, forcing, div = np.empty(n_x), np.empty(n_x), np.empty(p_n.shape)  # reused by every iteration
@@ -184,8 +201,11 @@ def al_step(
         x, p = iterate[:n_x], iterate[n_x:].reshape(p_n.shape)
         x_next, p_next = image[:n_x], image[n_x:].reshape(p_n.shape)
         forcing = np.subtract(fixed_rhs, packed_gradient(grid, bc, p, forcing), out=forcing)
-        rhs = correction(x, rhs)
-        rhs += forcing
+        if lagged is None:
+            rhs = correction(x, rhs)
+            rhs += forcing
+        else:
+            np.add(lagged, forcing, out=rhs)
         require_finite(rhs, "momentum right-hand side")
         x_next[:] = lu.solve(rhs, x)
         p_next[:] = p
@@ -223,6 +243,7 @@ class AugmentedLagrangianScheme:
                 augmentation=solver.augmentation,
                 acceleration=solver.acceleration,
                 limiter=solver.limiter,
+                correction=solver.correction,
                 backend=solver.linear,
             ),
         )
