@@ -12,11 +12,14 @@ around ``Simulation.advance`` records it), the whole process's wall time, and it
 
 Beside them, the floor any Numba program of this kind stands on: a process that imports
 NumPy and Numba and calls one ``@njit(cache=True)`` kernel of three lines from a warm cache
-(``numba floor``; its first step is the kernel's call), and the same process importing
-NumPy alone (``numpy alone``). Numba's first dispatch loads its typing and lowering
-registries (``numba.np.arraymath`` imports ``scipy.linalg`` for BLAS), which the program cannot
-avoid; both floor processes end as ``blockwave`` does, freezing the heap first (``gc.freeze()``,
-:func:`blockwave.cli.command_line`), so that the interpreter's finalisation does not collect it.
+(``numba floor``; its first step is the kernel's call), the same process loading the kernel
+as a run does, through :mod:`blockwave.kernel_cache` (``numba floor, light loader``: without
+the typing and lowering registries that Numba's own loader refreshes first, where
+``numba.np.arraymath`` imports ``scipy.linalg`` for BLAS), and the process importing NumPy
+alone (``numpy alone``). The floor processes end as ``blockwave`` does, freezing the heap first
+(``gc.freeze()``, :func:`blockwave.cli.command_line`), so that the interpreter's finalisation
+does not collect it. The trees' modules are timed with the bytecode they have: ``make`` compiles
+it at install, which an environment with ``PYTHONDONTWRITEBYTECODE`` set never writes itself.
 """
 
 from __future__ import annotations
@@ -56,7 +59,10 @@ def total(a):
 FLOOR = """
 import sys, time
 import numpy as np
-if sys.argv[1] == "numba":
+if sys.argv[1] == "light":
+    from blockwave.kernel_cache import load_kernels_lightly
+    load_kernels_lightly()
+if sys.argv[1] in ("numba", "light"):
     import kernel
     kernel.total(np.ones(3))
 print(f"FIRST STEP {time.time()!r}", file=sys.stderr)
@@ -80,10 +86,10 @@ def timed_run(tree: Path, overrides: list[str], out: Path) -> tuple[float, float
     return _timed([sys.executable, "-c", FIRST_STEP, *arguments], environment)
 
 
-def timed_floor(folder: Path, which: str) -> tuple[float, float, float]:
+def timed_floor(folder: Path, which: str, tree: Path) -> tuple[float, float, float]:
     """(to the kernel's call, whole process, CPU) of the floor process (module docstring)."""
     (folder / "kernel.py").write_text(FLOOR_KERNEL)
-    environment = {**os.environ, "PYTHONPATH": str(folder)}
+    environment = {**os.environ, "PYTHONPATH": os.pathsep.join([str(folder), str(tree / "src")])}
     return _timed([sys.executable, "-c", FLOOR, which], environment)
 
 
@@ -104,13 +110,15 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="startup-") as out:
-        timed_floor(Path(out), "numba")  # compiles the kernel into its cache
+        timed_floor(Path(out), "numba", args.tree)  # compiles the kernel into its cache
         runs = {
             label: lambda overrides=overrides: timed_run(args.tree, overrides, Path(out))
             for label, overrides in RUNS.items()
         }
-        runs["numba floor"] = lambda: timed_floor(Path(out), "numba")
-        runs["numpy alone"] = lambda: timed_floor(Path(out), "numpy")
+        runs["numba floor"] = lambda: timed_floor(Path(out), "numba", args.tree)
+        if (args.tree / "src" / "blockwave" / "kernel_cache.py").is_file():
+            runs["numba floor, light loader"] = lambda: timed_floor(Path(out), "light", args.tree)
+        runs["numpy alone"] = lambda: timed_floor(Path(out), "numpy", args.tree)
         for label, run in runs.items():
             first, whole, cpu = (statistics.median(column) for column in zip(*(run() for _ in range(args.runs))))
             load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
