@@ -56,3 +56,29 @@ def test_singular_operator_is_solved_with_cell_0_pinned():
     solution = phi[1:-1, 1:-1]
     assert solution[0, 0] == 0.0
     np.testing.assert_allclose(dense_operator(gx, gy) @ solution.ravel(), rhs.ravel(), atol=1e-12)
+
+
+@pytest.mark.parametrize("nx, ny", [(1, 1), (1, 2), (2, 1), (2, 2)])
+@pytest.mark.parametrize("closed", [False, True])
+def test_the_factor_is_lapacks_bit_for_bit_on_the_coarsest_levels(nx, ny, closed):
+    """The coarsest levels (at most two cells a side): the factor equals SciPy's
+    ``cholesky_banded`` (LAPACK dpbtrf) bit for bit, over 200 random couplings of six decades."""
+    from scipy.linalg import cholesky_banded
+
+    from blockwave.flow.band_cholesky import band_matrix
+
+    rng = np.random.default_rng(nx * 100 + ny * 10 + closed)
+    for _ in range(200):
+        gx, gy = 10.0 ** rng.uniform(-3, 3, (nx + 1, ny)), 10.0 ** rng.uniform(-3, 3, (nx, ny + 1))
+        if closed:
+            gx[0], gx[-1], gy[:, 0], gy[:, -1] = 0.0, 0.0, 0.0, 0.0
+        expected = cholesky_banded(band_matrix(gx, gy, closed), lower=True, check_finite=False)
+        assert np.array_equal(band_factor(gx, gy, closed), expected)
+
+
+def test_an_operator_that_is_not_positive_definite_is_refused():
+    """Negative couplings (no density gives them): the first pivot is negative, as LAPACK's
+    info = 1, and the factor is refused with numpy's LinAlgError, as SciPy's."""
+    gx, gy = -np.ones((3, 2)), -np.ones((2, 3))
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite .column 1"):
+        band_factor(gx, gy, False)

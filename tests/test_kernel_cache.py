@@ -14,6 +14,8 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
 KERNELS = """
 import numpy as np
 from numba import njit, prange
@@ -109,3 +111,35 @@ def test_cached_kernels_load_without_a_refresh_and_give_the_same_answers(tmp_pat
         assert light[key] == compiled[key] == numba_loaded[key], key
     assert light["total"] == 66.0 and light["row_sums"] == [6.0, 22.0, 38.0] and light["distinct"] == 2
     assert light["raised"] == "negative" and light["compiled_after"] == 132.0
+
+
+RUN_AND_REPORT = """
+import json, sys
+from blockwave import cli
+code = cli.main(sys.argv[1:])
+loaded = [name for name in ("numba.np.arraymath", "scipy.linalg") if name in sys.modules]
+print(json.dumps({"code": code, "modules": loaded}))
+"""
+
+
+@pytest.mark.parametrize(
+    "case, overrides",
+    [("dam-break-obstacle", ["domain.cells=[16,12]", "time.end=2e-3"]), ("landslide-blocks", ["time.end=2e-3"])],
+)
+def test_a_projection_run_never_imports_scipy_linalg(tmp_path, case, overrides):
+    """A projection run with the case's gauges (and, for the blocks, their contacts) loads its
+    kernels without ``numba.np.arraymath`` and ``scipy.linalg`` (blockwave.kernel_cache): the
+    second of two runs, the first having put any kernel not yet cached into the cache (a
+    compilation loads both)."""
+    settings = ["solver.scheme=projection", "output.frames=false", "output.fields=false", "output.movie=false"]
+    arguments = ["run", case, "--quiet"] + [item for s in [*settings, *overrides] for item in ("--set", s)]
+    for attempt in range(2):
+        done = subprocess.run(
+            [sys.executable, "-c", RUN_AND_REPORT, *arguments, "--out", str(tmp_path / f"run{attempt}")],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads(done.stdout.splitlines()[-1])
+    assert report == {"code": 0, "modules": []}

@@ -20,6 +20,13 @@ Numba's compiler refreshes both contexts itself at the start of every compilatio
 altogether; one that compiles pays it once, as before. The kernels and their answers are the
 same: it is the same object code, loaded the same way. Measured in docs/measurements.md ("Cached
 kernels without the compiler's registries").
+
+A kernel that calls one of NumPy's reductions (``np.any``, ``a.max()``, ``a.min()``, ``np.sum``,
+...) makes its load import ``numba.np.arraymath``, whose check for BLAS imports ``scipy.linalg``:
+0.14 s, the largest import of a run. The kernels of a projection run take their reductions by
+loops (or ``np.minimum``, a ufunc) instead, so that such a run never imports ``scipy.linalg``
+(``tests/test_kernel_cache.py``); the augmented Lagrangian imports it anyway, with SciPy's sparse
+solvers.
 """
 
 from __future__ import annotations

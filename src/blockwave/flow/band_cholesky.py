@@ -1,21 +1,25 @@
 """The coarsest level of the multigrid pressure solve: a direct solve by band Cholesky.
 
-On the coarsest level (at most a few cells a side) the operator ``A`` of
+On the coarsest level (at most two cells a side) the operator ``A`` of
 :mod:`blockwave.flow.multigrid` — symmetric positive definite, or semi-definite with the
 constants as null space when no side is open — is factorised as ``A = L L^T`` (Cholesky;
 Golub & Van Loan 2013, *Matrix Computations*, §4.3 for band matrices) in LAPACK's lower band
-storage (``pbtrf`` through SciPy), with the cells numbered along the shorter side so the
-band is that side's width. The triangular solves ``L y = b``, ``L^T x = y`` are compiled so
-that the whole V-cycle runs in one compiled call. A singular operator gets cell 0 pinned to
-0 (an identity row and column), which keeps the factor positive definite and selects the
-solution of zero value there; the multigrid projects the mean out afterwards.
+storage, with the cells numbered along the shorter side so the band is that side's width.
+The factorisation is LAPACK's unblocked ``dpbtf2`` step for step (the square root of the
+pivot, the column scaled by its reciprocal, the rank-one update of the rest of the band),
+which SciPy's ``cholesky_banded`` (``dpbtrf``) runs for these bands: the same factors bit for
+bit on the coarsest levels, at most two cells a side (``tests/test_band_cholesky.py``),
+without importing ``scipy.linalg``, 0.14 s of a run's start-up. The triangular solves
+``L y = b``, ``L^T x = y`` are compiled so that the whole V-cycle runs in one compiled call.
+A singular operator gets cell 0 pinned to 0 (an identity row and column), which keeps the
+factor positive definite and selects the solution of zero value there; the multigrid
+projects the mean out afterwards.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from scipy.linalg import cholesky_banded
 
 
 @njit(cache=True, inline="always")
@@ -71,7 +75,35 @@ def band_solve(factor, rhs, phi, pin):
             phi[i + 1, j + 1] = x[band_index(i, j, nx, ny)]
 
 
+@njit(cache=True)
+def factorise_band(band):
+    """In place, the Cholesky factor L of the matrix in lower band storage ``band``
+    (``band[k, m] = A[m + k, m]``), as LAPACK's ``dpbtf2`` computes it; returns 0, or the
+    1-based column whose pivot is not positive (as LAPACK's ``info``)."""
+    width, n = band.shape[0] - 1, band.shape[1]
+    for j in range(n):
+        pivot = band[0, j]
+        if not pivot > 0.0:
+            return j + 1
+        pivot = np.sqrt(pivot)
+        band[0, j] = pivot
+        below = min(width, n - j - 1)
+        scale = 1.0 / pivot
+        for k in range(1, below + 1):
+            band[k, j] *= scale
+        for c in range(below):  # A[j+1:, j+1:] -= x x^T, x = band[1:below + 1, j], column by column
+            factor = -band[c + 1, j]
+            for r in range(c, below):
+                band[r - c, j + 1 + c] += factor * band[r + 1, j]
+    return 0
+
+
 def band_factor(gx, gy, pin: bool) -> np.ndarray:
     """The band Cholesky factor ``L`` of the coarsest level's operator (couplings gx, gy;
-    cell 0 pinned if ``pin``), for :func:`band_solve`."""
-    return cholesky_banded(band_matrix(gx, gy, pin), lower=True, check_finite=False)
+    cell 0 pinned if ``pin``), for :func:`band_solve`; ``numpy.linalg.LinAlgError`` where the
+    operator is not positive definite."""
+    band = band_matrix(gx, gy, pin)
+    failed = factorise_band(band)
+    if failed:
+        raise np.linalg.LinAlgError(f"the coarsest level's operator is not positive definite (column {failed})")
+    return band

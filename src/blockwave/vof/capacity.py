@@ -353,11 +353,21 @@ def _spread(C, kappa, passable, max_radius, max_scans):
 
 
 @njit(cache=True)
+def _has_negative(C):
+    """Whether a value of C is below 0 (a loop, not ``np.any``, which makes Numba load
+    ``scipy.linalg`` with the kernel: :mod:`blockwave.kernel_cache`)."""
+    for value in C.ravel():
+        if value < 0.0:
+            return True
+    return False
+
+
+@njit(cache=True)
 def _redistribute(C, kappa, max_radius, max_scans):
     """The excess, then the deficits, in place on C; returns the volume of the excess placed."""
     passable = kappa > 0.0
     moved = _spread(C, kappa, passable, max_radius, max_scans)
-    if np.any(C < 0.0):  # the same problem for -C with capacity 0, through the same fluid cells
+    if _has_negative(C):  # the same problem for -C with capacity 0, through the same fluid cells
         C *= -1.0
         _spread(C, np.zeros_like(kappa), passable, max_radius, max_scans)
         C *= -1.0

@@ -29,10 +29,20 @@ from blockwave.grid import Grid
 
 
 @njit(cache=True)
+def _largest_id(ident):
+    """The largest body id in the identification array (a loop, not ``ident.max()``, which makes
+    Numba load ``scipy.linalg`` with the kernel: :mod:`blockwave.kernel_cache`)."""
+    top = 0
+    for value in ident.ravel():
+        top = max(top, value)
+    return top
+
+
+@njit(cache=True)
 def _marks_by_array(ident, zone_cells):
     """marks[a, b] (a < b): cells of a and b within zone_cells cells in i and j."""
     nx, ny = ident.shape
-    top = ident.max()
+    top = _largest_id(ident)
     marks = np.zeros((top + 1, top + 1), dtype=np.bool_)
     for i in range(nx):
         for j in range(ny):
@@ -61,7 +71,7 @@ def _marks_by_distance(ident, dx, dy, centres, radii, delta):
     """marks[min(k, b), max(k, b)] for each disc id k and each id b (not 0, not k) held by
     a cell whose centre lies within R_k + delta of disc k's centre."""
     nx, ny = ident.shape
-    top = max(ident.max(), centres.shape[0])
+    top = max(_largest_id(ident), centres.shape[0])
     marks = np.zeros((top + 1, top + 1), dtype=np.bool_)
     for k in range(centres.shape[0]):
         cx, cy = centres[k, 0], centres[k, 1]

@@ -332,7 +332,7 @@ def _manifolds(pa, pb, X, angle, vertices, start, radius, wall_point, wall_norma
         count[c], normal[c, 0], normal[c, 1] = pair_manifold(
             pa[c], pb[c], X, angle, vertices, start, radius, wall_point, wall_normal, point[c], gap[c]
         )
-        separation[c] = gap[c].min()
+        separation[c] = np.minimum(gap[c, 0], gap[c, 1])  # not gap[c].min(): blockwave.kernel_cache
         if pb[c] >= 0 and start[pa[c] + 1] - start[pa[c]] > 1 and start[pb[c] + 1] - start[pb[c]] > 1:
             A, B = _place(vertices, start, pa[c], X, angle), _place(vertices, start, pb[c], X, angle)
             separation[c] = max(_max_separation(A, B)[0], _max_separation(B, A)[0])
