@@ -46,7 +46,16 @@ from .runfolder import RunFolderError
 
 
 def format_value(value: Any) -> str:
-    """Text of one CSV cell: floats round-trip exactly, others as ``str``."""
+    """Text of one CSV cell: floats round-trip exactly, others as ``str``. Python's and NumPy's
+    floats and Python's ints, nearly every value of the logs, are told by their exact type first:
+    the abstract ``numbers`` checks below cost 1.3 us more a value (docs/measurements.md)."""
+    kind = type(value)
+    if kind is float:
+        return repr(value)
+    if kind is np.float64:
+        return repr(float(value))
+    if kind is int:
+        return str(value)
     if isinstance(value, (bool, np.bool_)):
         return str(bool(value))
     if isinstance(value, numbers.Integral):
