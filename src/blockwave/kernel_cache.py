@@ -26,7 +26,7 @@ A kernel that calls one of NumPy's reductions (``np.any``, ``a.max()``, ``a.min(
 0.14 s, the largest import of a run. The kernels of a projection run take their reductions by
 loops (or ``np.minimum``, a ufunc) instead, so that such a run never imports ``scipy.linalg``
 (``tests/test_kernel_cache.py``); the augmented Lagrangian imports it anyway, with SciPy's sparse
-solvers.
+solvers and for its mixing's least squares.
 """
 
 from __future__ import annotations
