@@ -256,10 +256,11 @@ def _relative_gap(run, reference) -> float:
 
 
 def test_the_lagged_correction_is_an_order_dt_change_inside_implicit_eulers_own_error():
-    """The collapsing column to t = 0.04 s in 10, 20 and 40 equal steps, the deferred correction
-    lagged (from u^n) and iterated (from each Uzawa iterate): the lagged run's distance from the
-    iterated one is first order in dt — it halves with dt (ratios 0.50 and 0.54 measured; 0.4-0.65
-    allowed, which a second-order gap, 0.25, and one that does not shrink, 1, both fail) — and smaller than half of what the iterated scheme itself changes when its dt is
+    """The collapsing column to t = 0.04 s in 10, 20 and 40 equal steps, the deferred correction lagged
+    (from u^n) and iterated (from each Uzawa iterate): the lagged run's distance from the
+    iterated one is first order in dt — it halves with dt (ratios 0.50 and 0.54 measured;
+    0.4-0.65 allowed, which a second-order gap, 0.25, and one that does not shrink, 1, both
+    fail) — and smaller than half of what the iterated scheme itself changes when its dt is
     halved (0.35 and 0.33 of it measured), the part of implicit Euler's own time error a halving
     shows."""
     runs = {}
