@@ -31,25 +31,18 @@ solvers and for its mixing's least squares.
 
 from __future__ import annotations
 
-_installed = False
-
 
 def load_kernels_lightly() -> None:
     """From now on, this process loads cached kernels without Numba's context refresh
-    (module docstring); idempotent. Where this Numba lacks the loader's parts (a version
-    that reorganised its cache), the process keeps Numba's own loader."""
-    global _installed
-    if _installed:
-        return
+    (module docstring); calling it again changes nothing. Where this Numba lacks the loader's
+    parts (a version that reorganised its cache), the process keeps Numba's own loader."""
     from numba.core import caching
 
     loader = getattr(caching, "Cache", None)
-    if loader is None or not all(
+    if loader is not None and all(
         hasattr(loader, name) for name in ("_load_overload", "_guard_against_spurious_io_errors")
     ):
-        return
-    loader.load_overload = _load_overload
-    _installed = True
+        loader.load_overload = _load_overload
 
 
 def _load_overload(cache, signature, target_context):
