@@ -174,3 +174,43 @@ def test_a_helper_that_fails_leaves_no_partial_movie_and_the_run_says_why(movie_
     )
     assert done.returncode == 0 and done.stdout.strip() == "RunFolderError", done.stderr
     assert not [path.name for path in folder.iterdir() if path.name.startswith(".")]
+
+
+# three end figures, each writing the pid of the process that drew it; argv[2] "fail": the second one raises
+SIDE_BY_SIDE = """
+import os, sys
+from pathlib import Path
+from blockwave.output.figure_helper import _draw_side_by_side
+from blockwave.output.figures import EndFigure
+folder = Path(sys.argv[1])
+def drawer(path, fails):
+    def draw():
+        if fails:
+            raise OSError("disk full")
+        path.write_text(str(os.getpid()))
+        return path
+    return draw
+figures = [EndFigure(folder / n, drawer(folder / n, sys.argv[2] == "fail" and n == "b")) for n in "abc"]
+try:
+    print([path.name for path in _draw_side_by_side(figures)], os.getpid())
+except RuntimeError as error:
+    print("failed:", error, os.getpid())
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+@pytest.mark.parametrize("outcome", ["draw", "fail"])
+def test_the_end_figures_are_drawn_side_by_side(tmp_path, outcome):
+    """Each figure but the last is drawn in a process of its own, the last in the helper; one that
+    fails makes the whole drawing fail (so the run draws its figures itself), the others drawn."""
+    done = subprocess.run(
+        [sys.executable, "-c", SIDE_BY_SIDE, str(tmp_path), outcome], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    *answer, helper = done.stdout.split()
+    pids = {name: (tmp_path / name).read_text() for name in "abc" if (tmp_path / name).exists()}
+    assert pids["c"] == helper and pids["a"] != helper
+    if outcome == "draw":
+        assert answer == ["['a',", "'b',", "'c']"] and len(set(pids.values())) == 3
+    else:
+        assert " ".join(answer) == "failed: 1 end figure(s) failed to draw" and "b" not in pids

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from blockwave.grid import Grid
-from blockwave.output.gauges import attached_water, front_position, surface_heights
+from blockwave.output.gauges import WET, attached_water, front_position, surface_heights
 
 TOL = 1e-12
 GRID = Grid(nx=40, ny=20, lx=2.0, ly=1.0)
@@ -120,6 +120,35 @@ def test_a_drop_touching_a_block_in_the_air_stays_and_one_a_cell_off_it_goes():
     kept = attached_water(C, solid)
     assert kept[23, 16] == 0.8 and kept[25, 14] == 0.0
     np.testing.assert_array_equal(np.delete(kept, 25, axis=0), np.delete(C, 25, axis=0))
+
+
+def labelled_attached_water(C, solid):
+    """The attached water by connected-component labelling (``scipy.ndimage.label``, eight
+    neighbours): the oracle for the flood fill of :func:`attached_water`."""
+    from scipy import ndimage
+
+    holds_solid = solid > 0.0
+    labels, count = ndimage.label((C >= WET) | holds_solid, np.ones((3, 3), dtype=bool))
+    supported = np.zeros(count + 1, dtype=bool)
+    for touching in (labels[:, 0], labels[0, :], labels[-1, :], labels[holds_solid]):
+        supported[touching] = True
+    supported[0] = True
+    return np.where(supported[labels], C, 0.0)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_attached_water_is_the_connected_components_touching_a_wall_or_a_solid(seed):
+    """On random speckles of water (some below WET) and solid over a water layer, the flood fill
+    keeps exactly what labelling the components keeps: equality, as both only copy or zero cells."""
+    rng = np.random.default_rng(seed)
+    C = flat(0.2)
+    speckles = rng.random(C.shape) < 0.25
+    C[speckles] = rng.choice([0.005, 0.3, 1.0], size=speckles.sum())
+    solid = np.where(rng.random(C.shape) < 0.02 * (seed % 3), 1.0, 0.0)
+    expected = labelled_attached_water(C, solid)
+    assert (expected != C).any()  # some water is detached: the case tests the fill
+    np.testing.assert_array_equal(attached_water(C, solid), expected)
+    np.testing.assert_array_equal(attached_water(C), labelled_attached_water(C, np.zeros_like(C)))
 
 
 def test_traces_below_wet_stay():

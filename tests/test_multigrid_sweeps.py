@@ -44,6 +44,33 @@ def test_the_parallel_smoother_is_the_serial_one(level, threads, first, from_zer
     assert not np.array_equal(serial, phi)  # it did sweep
 
 
+def gauss_seidel_reference(phi, b, gx, gy, first, from_zero):
+    """A red-black sweep pair cell by cell, the formula of the module docstring written out: the
+    oracle for the smoother's row-buffered form (the same expression per cell, so the same bits)."""
+    phi = phi.copy()
+    if from_zero:
+        phi[1:-1, 1:-1] = 0.0
+    nx, ny = b.shape
+    for colour in (first, 1 - first):
+        for i in range(nx):
+            for j in range(ny):
+                if (i + j) % 2 == colour:
+                    diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
+                    off = gx[i + 1, j] * phi[i + 2, j + 1] + gx[i, j] * phi[i, j + 1]
+                    off = off + gy[i, j + 1] * phi[i + 1, j + 2] + gy[i, j] * phi[i + 1, j]
+                    phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
+    return phi
+
+
+@pytest.mark.parametrize("first", [0, 1])
+@pytest.mark.parametrize("from_zero", [True, False])
+def test_the_smoother_is_red_black_gauss_seidel(level, first, from_zero):
+    phi, b, gx, gy = level
+    swept = phi.copy()
+    smooth(swept, b, gx, gy, first, from_zero)
+    assert np.array_equal(swept, gauss_seidel_reference(phi, b, gx, gy, first, from_zero))
+
+
 def test_the_parallel_residual_is_the_serial_one(level, threads):
     phi, b, gx, gy = level
     serial, parallel = np.full_like(b, np.nan), np.full_like(b, np.nan)

@@ -6,3 +6,7 @@ fraction by VOF-PLIC (:mod:`.vof`), rigid blocks as penalised fluid with a colli
 :mod:`.simulation`, with outputs on schedules (:mod:`.output`) and validations against
 published data (:mod:`.validation`). The architecture is in docs/design.md.
 """
+
+from .kernel_stamps import stamp_kernels_by_their_sources
+
+stamp_kernels_by_their_sources()  # before any module of kernels is imported: blockwave.kernel_stamps

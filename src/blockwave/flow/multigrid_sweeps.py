@@ -21,6 +21,7 @@ level holds at least :data:`~blockwave.constants.PARALLEL_CELLS` cells.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 
@@ -38,11 +39,14 @@ def a_phi(phi, gx, gy, i, j):
 
 
 @njit(cache=True, inline="always")
-def _relax_row(phi, b, gx, gy, i, start, zero):
+def _relax_row(phi, b, gx, gy, i, start, zero, updated):
     """The Gauss-Seidel update of the cells ``start, start + 2, ...`` of row i; ``zero``: their
-    neighbours hold the zero guess, so the update is b / diag."""
+    neighbours hold the zero guess, so the update is b / diag. The update is computed for every
+    cell of the row into ``updated`` (a contiguous loop, which the compiler vectorises) and
+    copied to the cells of the colour: twice the arithmetic of a loop over the colour's cells
+    alone, whose stride-2 accesses stay scalar, in two thirds of its time."""
     ny = b.shape[1]
-    for j in range(start, ny, 2):
+    for j in range(ny):
         diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
         off = (
             0.0
@@ -54,7 +58,9 @@ def _relax_row(phi, b, gx, gy, i, start, zero):
                 + gy[i, j] * phi[i + 1, j]
             )
         )
-        phi[i + 1, j + 1] = (b[i, j] + off) / diagonal
+        updated[j] = (b[i, j] + off) / diagonal
+    for j in range(start, ny, 2):
+        phi[i + 1, j + 1] = updated[j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -64,23 +70,25 @@ def smooth(phi, b, gx, gy, first, from_zero):
     (rows i - 2 .. i, first colour) are all updated by then. ``from_zero``: the sweep starts
     from the zero guess, whose values are never read (each colour reads only the other), so
     phi need not be cleared."""
-    nx = b.shape[0]
+    nx, ny = b.shape
+    updated = np.empty(ny)
     for row in range(nx + 1):
         start = (row + first) % 2
         if row < nx:
-            _relax_row(phi, b, gx, gy, row, start, from_zero)
+            _relax_row(phi, b, gx, gy, row, start, from_zero, updated)
         if row > 0:
-            _relax_row(phi, b, gx, gy, row - 1, start, False)
+            _relax_row(phi, b, gx, gy, row - 1, start, False, updated)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def smooth_parallel(phi, b, gx, gy, first, from_zero):
     """:func:`smooth` with the rows of each colour shared among the threads."""
-    nx = b.shape[0]
+    nx, ny = b.shape
+    updated = np.empty((nx, ny))
     for i in prange(nx):
-        _relax_row(phi, b, gx, gy, i, (i + first) % 2, from_zero)
+        _relax_row(phi, b, gx, gy, i, (i + first) % 2, from_zero, updated[i])
     for i in prange(nx):
-        _relax_row(phi, b, gx, gy, i, (i + first + 1) % 2, False)
+        _relax_row(phi, b, gx, gy, i, (i + first + 1) % 2, False, updated[i])
 
 
 @njit(cache=True, inline="always")

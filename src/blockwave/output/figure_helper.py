@@ -5,9 +5,12 @@ of a small case, and a run without frames needs it only for its end figures
 (:func:`~blockwave.output.figures.draw_end_figures`). So ``blockwave run``
 (:func:`blockwave.cli.command_line`) forks a helper once the case is valid, before the run sets
 up: on the machine's other core the helper imports matplotlib while the run sets up and
-steps, then waits on a pipe. At the end the run sends its folder, the helper draws the end
+steps, and draws a throwaway figure (so the fonts, the text layout and the PNG writer are loaded
+too), then waits on a pipe. At the end the run sends its folder, the helper draws the end
 figures from that folder's files with the case of its ``case.toml`` (as ``blockwave plot``
-does) and answers with the paths it drew, and the run waits for the answer. Where the helper
+does) and answers with the paths it drew, and the run waits for the answer. The figures are
+drawn side by side, each but the last in a process forked from the helper, on the cores the
+waiting run leaves idle. Where the helper
 cannot answer (it failed, it was killed), the run draws the figures itself, so a failure reads
 as it does without the helper. With ``output.movie`` the run also tells the helper of every field
 snapshot it writes, and the helper encodes that snapshot's frame of the movie then
@@ -26,6 +29,7 @@ closes, whatever ended the run.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import signal
@@ -35,7 +39,7 @@ import warnings
 from pathlib import Path
 
 from ..case import Case
-from .figures import FIELDS_PVD, MOVIE, draw_end_figures
+from .figures import FIELDS_PVD, MOVIE, EndFigure, draw_end_figures, end_figures
 from .movie import Movie
 from .runfolder import case_file
 from .vtk import read_pvd
@@ -117,8 +121,7 @@ def _serve(requests: int, answers: int) -> None:
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         os.nice(HELPER_NICENESS)
-        from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401 - what the figures load
-        from matplotlib.figure import Figure  # noqa: F401
+        _warm_up()
 
         with os.fdopen(requests, "r") as incoming, os.fdopen(answers, "w") as outgoing:
             case = movie = None
@@ -131,7 +134,7 @@ def _serve(requests: int, answers: int) -> None:
                         movie = movie or Movie(case.grid(), folder / MOVIE)
                         _encode_new_snapshots(movie, folder)
                     if request == DRAW:
-                        drawn = draw_end_figures(folder, case, case.grid(), movie)
+                        drawn = _draw_side_by_side(end_figures(folder, case, case.grid(), movie))
                         outgoing.write(json.dumps({"drawn": [str(path) for path in drawn]}) + "\n")
                         break
             finally:  # before the run sees the pipe close: no partial movie of the helper's is left behind
@@ -141,6 +144,49 @@ def _serve(requests: int, answers: int) -> None:
         code = 1
     finally:
         os._exit(code)
+
+
+def _warm_up() -> None:
+    """Load what the end figures use: matplotlib's figure and Agg canvas, and, by drawing a throwaway
+    figure, its font and text layout, tick formatting, colour maps and PNG writer; h5py, which
+    ``surface.h5`` is read with."""
+    import h5py  # noqa: F401
+    import numpy as np
+
+    from .plots import new_figure
+
+    figure = new_figure(1.0, 1.0)
+    ax = figure.add_subplot()
+    figure.colorbar(ax.pcolormesh(np.zeros((2, 2)), cmap="RdBu_r"), ax=ax, label="η (m)")
+    ax.plot([0.0, 1.0], label="t")
+    ax.legend()
+    ax.set_title("x (m)")
+    figure.savefig(io.BytesIO(), format="png")
+
+
+def _draw_side_by_side(figures: list[EndFigure]) -> list[Path]:
+    """Draw each end figure but the last in a process of its own, forked from this one, and the last
+    here (the movie, whose encoder this process holds); returns their paths once all are drawn, or
+    raises if any drawing failed."""
+    children = []
+    for figure in figures[:-1]:
+        pid = os.fork()
+        if pid == 0:
+            code = 1
+            try:
+                figure.draw()
+                code = 0
+            finally:
+                os._exit(code)
+        children.append(pid)
+    try:
+        if figures:
+            figures[-1].draw()
+    finally:
+        failed = [pid for pid in children if os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1]) != 0]
+    if failed:
+        raise RuntimeError(f"{len(failed)} end figure(s) failed to draw")
+    return [figure.path for figure in figures]
 
 
 def _encode_new_snapshots(movie: Movie, folder: Path) -> None:

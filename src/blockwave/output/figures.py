@@ -15,7 +15,9 @@ draws its frames as it goes). A file a figure needs that is missing is one
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -53,31 +55,51 @@ class FiguresHere:
         return draw_end_figures(run_dir, case, grid)
 
 
-def draw_end_figures(run_dir: Path, case: Case, grid: Grid, movie: Movie | None = None) -> list[Path]:
-    """The gauge plot (with gauges) and the movie (with ``movie = true``); returns their paths.
-    ``movie``: the movie encoded so far, finished if it holds every snapshot of ``fields.pvd`` in
-    order, else dropped and the movie encoded afresh."""
-    drawn = []
+class EndFigure(NamedTuple):
+    """One end figure: the file it writes and the call that draws it there (returning that path)."""
+
+    path: Path
+    draw: Callable[[], Path]
+
+
+def end_figures(run_dir: Path, case: Case, grid: Grid, movie: Movie | None = None) -> list[EndFigure]:
+    """The end figures of the run in ``run_dir``, undrawn, the movie last: the gauge plot and the
+    space-time plot (with gauges), the energy plot (with bodies), the movie (with ``movie = true``).
+    The files they are drawn from are checked here, so a missing one stops them all before any is
+    drawn. ``movie``: the movie encoded so far, finished if it holds every snapshot of
+    ``fields.pvd`` in order, else dropped and the movie encoded afresh."""
+    figures = []
     if case.output.gauges:
-        drawn.append(write_gauge_plot(_needed(run_dir / "gauges.csv", "the gauge plot"), run_dir / GAUGE_PLOT))
+        gauges = _needed(run_dir / "gauges.csv", "the gauge plot")
         profiles = _needed(run_dir / PROFILES_FILE, "the space-time plot")
         zone = (case.domain.size[0] - case.absorbing.right, case.domain.size[0]) if _absorbs_right(case) else None
+        figures.append(EndFigure(run_dir / GAUGE_PLOT, lambda: write_gauge_plot(gauges, run_dir / GAUGE_PLOT)))
+        positions, rows = case.output.gauges, wave_rows(run_dir)
         target = run_dir / SPACE_TIME_PLOT
-        drawn.append(write_space_time_plot(profiles, target, case.output.gauges, wave_rows(run_dir), zone))
+        figures.append(EndFigure(target, lambda: write_space_time_plot(profiles, target, positions, rows, zone)))
     if case.body:
         _needed(run_dir / "series.csv", "the energy plot")
         _needed(run_dir / "bodies.csv", "the energy plot")
-        g = -float(case.physics.gravity[1])
-        drawn.append(write_energy_plot(run_dir, run_dir / ENERGY_PLOT, body_masses(case), case.fluid_water.density, g))
+        masses, density, g = body_masses(case), case.fluid_water.density, -float(case.physics.gravity[1])
+        energy = run_dir / ENERGY_PLOT
+        figures.append(EndFigure(energy, lambda: write_energy_plot(run_dir, energy, masses, density, g)))
     if case.output.movie:
         snapshots = _needed(run_dir / FIELDS_PVD, "the movie")
-        if movie is not None and movie.encoded == read_pvd(snapshots):
-            drawn.append(movie.finish())
-        else:
-            if movie is not None:
-                movie.abandon()
-            drawn.append(write_movie(snapshots, grid, run_dir / MOVIE))
-    return drawn
+        figures.append(EndFigure(run_dir / MOVIE, lambda: _finish_movie(movie, snapshots, grid, run_dir / MOVIE)))
+    return figures
+
+
+def draw_end_figures(run_dir: Path, case: Case, grid: Grid, movie: Movie | None = None) -> list[Path]:
+    """Draw the end figures (:func:`end_figures`) one after the other; returns their paths."""
+    return [figure.draw() for figure in end_figures(run_dir, case, grid, movie)]
+
+
+def _finish_movie(movie: Movie | None, snapshots: Path, grid: Grid, target: Path) -> Path:
+    if movie is not None and movie.encoded == read_pvd(snapshots):
+        return movie.finish()
+    if movie is not None:
+        movie.abandon()
+    return write_movie(snapshots, grid, target)
 
 
 def redraw(run_dir: str | Path) -> list[Path]:

@@ -17,11 +17,13 @@
   over a gauge is not the surface, but the column sum reads it as a crest as high as the
   water it holds (a drop of three cells over a splash raises it by three cells for as long
   as it passes, docs/measurements.md, "Drops over the near gauge"). A body of water is a
-  component of the cells at least :data:`WET` water, joined through their eight neighbours
-  (``scipy.ndimage.label``); it is attached if it touches the bottom row, a side column or a
-  cell holding solid (a body or an obstacle), as water resting on something does. The wet
-  cells are labelled together with the cells holding solid: a body of water touching one
-  shares its component, so a component is attached if it touches the sides or holds solid. An
+  component of the cells at least :data:`WET` water, joined through their eight neighbours; it
+  is attached if it touches the bottom row, a side column or a cell holding solid (a body or an
+  obstacle), as water resting on something does. The wet cells are joined together with the
+  cells holding solid: a body of water touching one shares its component, so a component is
+  attached if it touches the sides or holds solid. The attached components are found by one
+  flood fill from those cells (:func:`_detached_water`, each cell visited once), the
+  connected-component labelling ``scipy.ndimage.label`` would do with its 3 x 3 structure. An
   overturning crest or a jet still joined to the water counts, as on a wire gauge; where all
   the water is attached the heights are the column sums exactly.
 * :func:`front_position`: ``front_x`` of ``series.csv``, where the water touching
@@ -36,7 +38,6 @@ from numba import njit
 from blockwave.grid import Grid
 
 WET = 0.01  # a cell at least this much water joins the body of water round it
-NEIGHBOURS = np.ones((3, 3), dtype=bool)  # eight neighbours: a diagonal contact joins
 
 
 @njit(cache=True)
@@ -56,25 +57,51 @@ def _submerged_solid(C, solid):
     return out
 
 
+@njit(cache=True)
+def _detached_water(C, solid, has_solid, wet):
+    """The cells of the detached bodies of water (module docstring), and how many there are.
+
+    A cell is a member when ``C >= wet`` or it holds solid; the members in the bottom row, the
+    two side columns and those holding solid seed a flood fill through the eight neighbours;
+    the members it does not reach are detached."""
+    nx, ny = C.shape
+    reached = np.zeros((nx, ny), dtype=np.bool_)
+    stack = np.empty(nx * ny, dtype=np.int64)
+    top = 0
+    for i in range(nx):
+        for j in range(ny):
+            holds_solid = has_solid and solid[i, j] > 0.0
+            seed = holds_solid or j == 0 or i == 0 or i == nx - 1
+            if seed and (holds_solid or C[i, j] >= wet):
+                reached[i, j] = True
+                stack[top] = i * ny + j
+                top += 1
+    while top > 0:
+        top -= 1
+        i, j = divmod(stack[top], ny)
+        for ni in range(max(i - 1, 0), min(i + 2, nx)):
+            for nj in range(max(j - 1, 0), min(j + 2, ny)):
+                if not reached[ni, nj] and (C[ni, nj] >= wet or (has_solid and solid[ni, nj] > 0.0)):
+                    reached[ni, nj] = True
+                    stack[top] = ni * ny + nj
+                    top += 1
+    detached = np.zeros((nx, ny), dtype=np.bool_)
+    count = 0
+    for i in range(nx):
+        for j in range(ny):
+            if not reached[i, j] and C[i, j] >= wet:
+                detached[i, j] = True
+                count += 1
+    return detached, count
+
+
 def attached_water(C: np.ndarray, solid: np.ndarray | None = None) -> np.ndarray:
     """``C`` with the water of its detached bodies (module docstring) set to 0; ``C`` itself
     when every body of water is attached."""
-    from scipy import ndimage  # with the first gauge reading: a run without gauges never loads it
-
-    holds_solid = None if solid is None else solid > 0.0
-    labels, count = ndimage.label((C >= WET) if holds_solid is None else (C >= WET) | holds_solid, NEIGHBOURS)
-    if count == 0:
-        return C
-    supported = np.zeros(count + 1, dtype=bool)
-    supported[labels[:, 0]] = True
-    supported[labels[0, :]] = True
-    supported[labels[-1, :]] = True
-    supported[0] = True  # the cells below WET and without solid belong to no body: they stay
-    if holds_solid is not None:
-        supported[labels[holds_solid]] = True
-    if supported.all():
-        return C
-    return np.where(supported[labels], C, 0.0)
+    water = np.ascontiguousarray(C, dtype=np.float64)
+    solids = water if solid is None else np.ascontiguousarray(solid, dtype=np.float64)
+    detached, count = _detached_water(water, solids, solid is not None, WET)
+    return C if count == 0 else np.where(detached, 0.0, C)
 
 
 def column_heights(grid: Grid, C: np.ndarray, solid: np.ndarray | None = None) -> np.ndarray:
