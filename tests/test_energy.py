@@ -17,6 +17,7 @@ from blockwave.output.energy import (
     surface_elevations,
     wave_kinetic_energy,
     wave_potential_energy,
+    weighted_speed_squared,
 )
 from blockwave.output.recorder import SERIES_COLUMNS
 from blockwave.simulation import Simulation
@@ -172,3 +173,12 @@ def test_series_columns_keep_the_existing_ones_first():
 
 def _refuse(constant: str):
     raise ValueError(f"summary.json is not strict JSON: {constant}")
+
+
+def test_the_weighted_speed_sum_is_that_of_the_centred_velocities():
+    """Σ w |u_c|² of the one-pass kernel against NumPy's average of the faces to the centres; the
+    sums differ only in the order of their additions (1e-13 of a sum of 1200 positive terms)."""
+    random = np.random.default_rng(3)
+    weight, u, v = random.random((40, 30)), random.normal(size=(41, 30)), random.normal(size=(40, 31))
+    uc, vc = 0.5 * (u[:-1] + u[1:]), 0.5 * (v[:, :-1] + v[:, 1:])
+    assert weighted_speed_squared(weight, u, v) == pytest.approx(np.sum(weight * (uc**2 + vc**2)), rel=1e-13)

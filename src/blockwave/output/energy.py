@@ -57,10 +57,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ..bodies.shapes import Disc
 from ..grid import Grid
-from .vtk import cell_centred_velocity
 
 ENERGY_COLUMNS = ["slide_kinetic", "slide_potential", "wave_kinetic", "wave_potential"]
 
@@ -84,22 +84,51 @@ def still_water_level(grid: Grid, water: np.ndarray, solid_fraction: np.ndarray)
     return float(grid.yf[row] + grid.dy * (volume_in_rows - before) / room[row])
 
 
+@njit(cache=True)
+def _column_excess(water, solid_fraction, below):
+    """``Σ_j (C_ij − (1 − Cs_ij) b_j)`` of each column i, in cells (``below``: b_j)."""
+    nx, ny = water.shape
+    out = np.empty(nx)
+    for i in range(nx):
+        total = 0.0
+        for j in range(ny):
+            total += water[i, j] - (1.0 - solid_fraction[i, j]) * below[j]
+        out[i] = total
+    return out
+
+
+@njit(cache=True)
+def weighted_speed_squared(weight, u, v):
+    """``Σ_cells w |u_c|²`` with ``u_c`` the face velocities averaged to the cell centre (the
+    weight: the density for the kinetic energy, the water fraction for the water's), in one pass."""
+    nx, ny = weight.shape
+    total = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            uc = 0.5 * (u[i, j] + u[i + 1, j])
+            vc = 0.5 * (v[i, j] + v[i, j + 1])
+            total += weight[i, j] * (uc * uc + vc * vc)
+    return total
+
+
 def surface_elevations(grid: Grid, water: np.ndarray, solid_fraction: np.ndarray, level: float) -> np.ndarray:
     """``η_i``: each column's water above the still room below ``level`` (m), shape (nx,)."""
-    still = (1.0 - solid_fraction) * rows_below(grid, level)[None, :]
-    return (water - still).sum(axis=1) * grid.dy
+    return _column_excess(_f64(water), _f64(solid_fraction), rows_below(grid, level)) * grid.dy
 
 
 def wave_potential_energy(grid: Grid, water, solid_fraction, level: float, rho_water: float, g: float) -> float:
     """``½ ρ_w g Σ η_i² dx`` (J/m)."""
     eta = surface_elevations(grid, water, solid_fraction, level)
-    return float(0.5 * rho_water * g * np.sum(eta * eta) * grid.dx)
+    return float(0.5 * rho_water * g * (eta @ eta) * grid.dx)
 
 
 def wave_kinetic_energy(grid: Grid, water, u, v, rho_water: float) -> float:
     """``½ ρ_w Σ C |u_c|² dx dy`` (J/m)."""
-    uc, vc = cell_centred_velocity(u, v)
-    return float(0.5 * rho_water * np.sum(water * (uc * uc + vc * vc)) * grid.cell_area)
+    return float(0.5 * rho_water * weighted_speed_squared(_f64(water), _f64(u), _f64(v)) * grid.cell_area)
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
 def body_kinetic_energies(bodies) -> np.ndarray:

@@ -63,8 +63,12 @@ def _detached_water(C, solid, has_solid, wet):
 
     A cell is a member when ``C >= wet`` or it holds solid; the members in the bottom row, the
     two side columns and those holding solid seed a flood fill through the eight neighbours;
-    the members it does not reach are detached."""
+    the members it does not reach are detached. Where every member above the bottom row and off
+    the side columns has a member right below it, each stands on a column of members down to a
+    seed, all are attached, and the fill is skipped (a surface without overhangs or drops)."""
     nx, ny = C.shape
+    if _all_stacked(C, solid, has_solid, wet):
+        return np.zeros((0, 0), dtype=np.bool_), 0
     reached = np.zeros((nx, ny), dtype=np.bool_)
     stack = np.empty(nx * ny, dtype=np.int64)
     top = 0
@@ -93,6 +97,19 @@ def _detached_water(C, solid, has_solid, wet):
                 detached[i, j] = True
                 count += 1
     return detached, count
+
+
+@njit(cache=True)
+def _all_stacked(C, solid, has_solid, wet):
+    """Whether every member (``C >= wet`` or holding solid) off the bottom row and the side columns
+    has a member right below it."""
+    nx, ny = C.shape
+    for i in range(1, nx - 1):
+        for j in range(1, ny):
+            if C[i, j] >= wet and not (C[i, j - 1] >= wet or (has_solid and solid[i, j - 1] > 0.0)):
+                if not (has_solid and solid[i, j] > 0.0):
+                    return False
+    return True
 
 
 def attached_water(C: np.ndarray, solid: np.ndarray | None = None) -> np.ndarray:

@@ -48,7 +48,7 @@ from ..bodies.collision.log import COLLISION_COLUMNS
 from ..constants import time_tolerance
 from ..grid import Grid
 from .canvas import StateCanvas, write_frame
-from .energy import ENERGY_COLUMNS, EnergyBudget
+from .energy import ENERGY_COLUMNS, EnergyBudget, weighted_speed_squared
 from .figures import FiguresHere
 from .gauges import column_heights, front_position, surface_heights
 from .plots import read_gauges
@@ -104,8 +104,8 @@ def next_scheduled(scheduled: float, every: float, t: float, end: float) -> floa
 
 def kinetic_energy(grid: Grid, rho_c: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
     """½ Σ ρ |u|² dV with the face velocities averaged to the cell centres."""
-    uc, vc = cell_centred_velocity(u, v)
-    return float(0.5 * np.sum(rho_c * (uc * uc + vc * vc)) * grid.cell_area)
+    rho_c, u, v = (np.ascontiguousarray(a, dtype=np.float64) for a in (rho_c, u, v))
+    return float(0.5 * weighted_speed_squared(rho_c, u, v) * grid.cell_area)
 
 
 def water_volume(grid: Grid, water: np.ndarray) -> float:
