@@ -405,7 +405,7 @@ def test_the_parallel_sweeps_and_lines_give_the_serial_numbers(sides):
 
 
 def test_the_cell_passes_on_the_threads_are_numpys():
-    """The frozen indicator and the reconstruction fraction, a row per thread on 97 x 89 cells
+    """The frozen indicator and the reconstruction fraction, a row per thread on 163 x 127 cells
     (above PARALLEL_CELLS), bit for bit the NumPy expressions of the module's rules, on 1 and on
     every thread Numba may use."""
     import numba
@@ -413,7 +413,7 @@ def test_the_cell_passes_on_the_threads_are_numpys():
     from blockwave.vof.advect import _fill_fraction, _frozen_indicator
 
     random = np.random.default_rng(12)
-    C, kappa = random.uniform(0.0, 1.0, (97, 89)), random.uniform(0.0, 1.0, (97, 89))
+    C, kappa = random.uniform(0.0, 1.0, (163, 127)), random.uniform(0.0, 1.0, (163, 127))
     kappa[::7] = 0.0
     assert C.size >= PARALLEL_CELLS
     before = numba.get_num_threads()

@@ -106,10 +106,10 @@ def test_padded_fields_equal_the_reference_padding(kinds):
 @pytest.mark.usefixtures("threads")
 @pytest.mark.parametrize("kinds", KIND_SETS)
 def test_the_padding_on_the_threads_equals_the_reference(kinds):
-    """On a 97 x 89 grid (above PARALLEL_CELLS: the lines on the threads), the same reference and
+    """On a 163 x 127 grid (above PARALLEL_CELLS: the lines on the threads), the same reference and
     tolerance as above; the densities' edge padding is NumPy's ``mode="edge"`` exactly (copies)."""
     rng = np.random.default_rng(8)
-    grid = Grid(97, 89, 1.0, 0.8)
+    grid = Grid(163, 127, 1.0, 0.8)
     assert grid.nx * grid.ny >= PARALLEL_CELLS
     boundary, fields, x = random_problem(rng, grid, kinds)
     U, V = padded(x, boundary_arrays(grid, boundary))

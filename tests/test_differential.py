@@ -51,9 +51,9 @@ def test_hydrostatic_pressure_balances_gravity_on_every_face(top):
 
 @pytest.fixture
 def large_grid():
-    """A 97 x 89 grid (above PARALLEL_CELLS: the rows on the threads), open right and top, and
+    """A 163 x 127 grid (above PARALLEL_CELLS: the rows on the threads), open right and top, and
     random faces and cells."""
-    grid = Grid(97, 89, 1.3, 0.7)
+    grid = Grid(163, 127, 1.3, 0.7)
     assert grid.nx * grid.ny >= PARALLEL_CELLS
     rng = np.random.default_rng(3)
     u, v = rng.normal(size=(grid.nx + 1, grid.ny)), rng.normal(size=(grid.nx, grid.ny + 1))

@@ -50,9 +50,9 @@ def test_viscous_decay_rate_and_the_explicit_bound():
 
 @pytest.fixture
 def random_faces():
-    """Face densities and viscosities of a 97 x 89 grid (above PARALLEL_CELLS) and its velocity."""
+    """Face densities and viscosities of a 163 x 127 grid (above PARALLEL_CELLS) and its velocity."""
     random = np.random.default_rng(5)
-    nx, ny = 97, 89
+    nx, ny = 163, 127
     rho_u, rho_v = random.uniform(1.0, 1000.0, (nx + 1, ny)), random.uniform(1.0, 1000.0, (nx, ny + 1))
     mu_c, mu_k = random.uniform(1e-5, 1e-3, (nx, ny)), random.uniform(1e-5, 1e-3, (nx + 1, ny + 1))
     u, v = random.normal(size=(nx + 1, ny)), random.normal(size=(nx, ny + 1))

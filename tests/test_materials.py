@@ -222,13 +222,13 @@ def test_corner_viscosity_of_four_fluid_cells_is_the_rule_at_every_corner():
 
 @pytest.mark.usefixtures("threads")
 def test_the_mixing_kernels_on_the_threads_are_their_serial_loops():
-    """On 97 x 89 cells (above PARALLEL_CELLS: a row per thread) every mixing kernel gives what
+    """On 163 x 127 cells (above PARALLEL_CELLS: a row per thread) every mixing kernel gives what
     its row loop gives over all rows in one pass, bit for bit: each cell is the same
     expression whichever thread holds its row (blockwave.threads)."""
     from blockwave import materials as m
 
     random = np.random.default_rng(21)
-    nx, ny = 97, 89
+    nx, ny = 163, 127
     water, bodies, obstacle = (random.uniform(0.0, 1.0, (nx, ny)) * f for f in (0.5, 0.4, 0.1))
     bodies[::5] = 0.0
     body_sum, held = bodies * random.uniform(500.0, 3000.0, (nx, ny)), random.random((nx, ny)) < 0.2

@@ -12,7 +12,7 @@ import pytest
 from blockwave.constants import PARALLEL_CELLS
 from blockwave.flow.multigrid_levels import COARSE_SCALE, coarse_couplings
 
-NX, NY = 129, 67
+NX, NY = 193, 107
 
 
 def reference(gx, gy, sx, sy):

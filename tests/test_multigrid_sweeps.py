@@ -19,7 +19,7 @@ from blockwave.flow.multigrid_sweeps import (
     smooth_parallel,
 )
 
-NX, NY = 129, 67  # odd sides: the last aggregates are one cell wide
+NX, NY = 193, 107  # odd sides: the last aggregates are one cell wide
 
 
 @pytest.fixture

@@ -176,12 +176,12 @@ def test_the_column_blocks_of_the_threads_give_the_one_pass_numbers(monkeypatch,
 
 @pytest.mark.usefixtures("threads")
 def test_the_corner_shear_on_the_threads_is_numpys():
-    """mu (du/dy + dv/dx) at the corners of a 97 x 89 grid (above PARALLEL_CELLS: a row per
+    """mu (du/dy + dv/dx) at the corners of a 163 x 127 grid (above PARALLEL_CELLS: a row per
     thread), bit for bit the NumPy expression: the same operations in the same order."""
     from blockwave.flow.predictor import _corner_shear
 
     random = np.random.default_rng(2)
-    nx, ny, dx, dy = 97, 89, 0.01, 0.02
+    nx, ny, dx, dy = 163, 127, 0.01, 0.02
     U, V = random.normal(size=(nx + 5, ny + 4)), random.normal(size=(nx + 4, ny + 5))
     mu_k = random.uniform(1e-5, 1e-3, (nx + 1, ny + 1))
     inner_u, inner_v = U[2 : nx + 3, 2 : ny + 3], V[2 : nx + 3, 2 : ny + 3]

@@ -219,18 +219,18 @@ def test_dam_break_with_obstacle_keeps_its_energy_and_its_water(tmp_path, cells,
 @pytest.mark.parametrize("penalised", [False, True])
 def test_the_face_passes_on_the_threads_are_numpys(penalised):
     """beta = 1 / (rho* + lambda dt) and the correction u* - dt beta G phi, a row per thread on a
-    97 x 89 grid (above PARALLEL_CELLS), bit for bit the NumPy expressions: the same operations
+    163 x 127 grid (above PARALLEL_CELLS), bit for bit the NumPy expressions: the same operations
     in the same order on every face."""
-    grid = Grid(97, 89, 1.0, 1.0)
+    grid = Grid(163, 127, 1.0, 1.0)
     rng = np.random.default_rng(9)
-    rho_u, rho_v = rng.uniform(1.0, 1000.0, (98, 89)), rng.uniform(1.0, 1000.0, (97, 90))
+    rho_u, rho_v = rng.uniform(1.0, 1000.0, (164, 127)), rng.uniform(1.0, 1000.0, (163, 128))
     lam_u, lam_v = (rng.uniform(0.0, 1e6, a.shape) for a in (rho_u, rho_v))
     dt = 7e-4
     penalty = grid.pack(lam_u, lam_v) if penalised else None
     beta_u, beta_v = _inverse_density(grid, rho_u, rho_v, penalty, dt)
     np.testing.assert_array_equal(beta_u, 1.0 / (rho_u + lam_u * dt) if penalised else 1.0 / rho_u)
     np.testing.assert_array_equal(beta_v, 1.0 / (rho_v + lam_v * dt) if penalised else 1.0 / rho_v)
-    star, gradient = rng.normal(size=(98, 89)), rng.normal(size=(98, 89))
+    star, gradient = rng.normal(size=(164, 127)), rng.normal(size=(164, 127))
     expected = star - dt * beta_u * gradient
     np.testing.assert_array_equal(_corrected(grid, star, beta_u, gradient, dt), expected)
     _corrected(grid, star, beta_u, gradient, dt, out=star)

@@ -28,9 +28,9 @@ from blockwave.constants import PARALLEL_CELLS
 from blockwave.simulation import Simulation
 from blockwave.threads import available_threads, load_tbb
 
-# the disc entering water on 96 x 96 cells: above PARALLEL_CELLS, so the multigrid's finest level
+# the disc entering water on 144 x 144 cells: above PARALLEL_CELLS, so the multigrid's finest level
 # runs the parallel sweeps; SuperLU, since PARDISO's last bits depend on its own thread count
-CELLS = (96, 96)
+CELLS = (144, 144)
 OVERRIDES = [f"domain.cells=[{CELLS[0]},{CELLS[1]}]", 'solver.linear="superlu"', "output.fields=false"]
 STEPS = {"projection": 12, "augmented-lagrangian": 3}
 SPLIT_STEP = 6  # of the restarted run's 12

@@ -28,8 +28,10 @@ The defaults of the ``[solver]`` section, which the flow schemes' settings share
 * ``LINEAR_BACKEND``: MKL PARDISO, the fastest direct solver of the augmented Lagrangian's
   velocity matrix measured here (:mod:`blockwave.flow.linsolve`).
 * ``PARALLEL_CELLS``: a parallel kernel over fewer cells runs its serial form, since waking the
-  threads costs a few microseconds, more than a sweep over a few thousand cells
-  (:mod:`blockwave.threads`).
+  threads costs a few microseconds a parallel loop, and a multigrid iteration has about fifteen:
+  on the 2-core machine the dam break with its obstacle stepped at 0.7× its serial rate on 2
+  threads at 95² cells, 0.8× at 128², 1.0-1.2× at 150² and 1.0-1.4× at 181²
+  (docs/measurements.md; :mod:`blockwave.threads`).
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from __future__ import annotations
 DIVERGENCE_TOLERANCE = 1e-11
 BODY_CELL_FRACTION = 0.25
 TIME_ROUNDING = 1e-12
-PARALLEL_CELLS = 8192
+PARALLEL_CELLS = 20000
 
 AUGMENTATION = 1e4
 ANDERSON_DEPTH = 3
