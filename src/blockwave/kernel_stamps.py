@@ -64,16 +64,21 @@ def _stamped(base: type, root: Path) -> type:
     class Stamped(base):
         @classmethod
         def from_function(cls, py_func, py_file):
-            if not os.path.realpath(py_file).startswith(prefix):
+            if not _real_path(py_file).startswith(prefix):
                 return None
             return super().from_function(py_func, py_file)
 
         def get_source_stamp(self):
-            return sources_digest(Path(os.path.realpath(self._py_file)), root)
+            return sources_digest(Path(_real_path(self._py_file)), root)
 
     Stamped.root = root
     Stamped.__name__ = Stamped.__qualname__ = f"Stamped{base.__name__}"
     return Stamped
+
+
+@functools.cache
+def _real_path(path: str) -> str:
+    return os.path.realpath(path)
 
 
 @functools.cache
