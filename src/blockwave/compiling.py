@@ -2,7 +2,8 @@
 
 Every kernel is ``@njit(cache=True)``: a process loads it from Numba's on-disk cache at its first
 call, in milliseconds, and compiles it only where the cache holds no entry for it — the first run
-after an install, an empty or new ``NUMBA_CACHE_DIR``, a kernel whose source changed —, tens of
+after an install, an empty or new ``NUMBA_CACHE_DIR``, a kernel whose sources changed (its module or
+one its module imports, :mod:`blockwave.kernel_stamps`) —, tens of
 seconds for the kernels of a run. Numba announces each compilation (a cache miss) as a
 ``numba:compile`` event (``numba.core.event``). One listener per process hears them: it prints
 :data:`NOTE` once, at the first, inside :func:`announce_compiling` (``blockwave run``), and sums

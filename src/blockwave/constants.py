@@ -29,8 +29,8 @@ The defaults of the ``[solver]`` section, which the flow schemes' settings share
   velocity matrix measured here (:mod:`blockwave.flow.linsolve`).
 * ``PARALLEL_CELLS``: a parallel kernel over fewer cells runs its serial form, since waking the
   threads costs a few microseconds a parallel loop, and a multigrid iteration has about fifteen:
-  on the 2-core machine the dam break with its obstacle stepped at 0.7× its serial rate on 2
-  threads at 95² cells, 0.8× at 128², 1.0-1.2× at 150² and 1.0-1.4× at 181²
+  on the 2-core machine the dam break with its obstacle stepped at 0.65-0.84× its serial rate on
+  2 threads at 95² and 128² cells, 1.0-1.2× at 150² and 1.0-1.4× at 181²
   (docs/measurements.md; :mod:`blockwave.threads`).
 """
 
