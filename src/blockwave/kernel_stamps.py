@@ -44,7 +44,8 @@ def stamp_kernels_by_their_sources(root: Path = PACKAGE) -> None:
     stamps stay."""
     from numba.core import caching
 
-    # the names without the leading underscore that older versions of Numba give them
+    root = Path(root).resolve()
+    # Numba's names, which its older versions spell with a leading underscore
     impl, *bases = (
         getattr(caching, name, None) or getattr(caching, "_" + name, None)
         for name in ("CacheImpl", "UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
