@@ -214,3 +214,59 @@ def test_the_end_figures_are_drawn_side_by_side(tmp_path, outcome):
         assert answer == ["['a',", "'b',", "'c']"] and len(set(pids.values())) == 3
     else:
         assert " ".join(answer) == "failed: 1 end figure(s) failed to draw" and "b" not in pids
+
+
+FRAMES = ["--set", "output.frames=true", "--set", "output.fields=true", "--set", "output.every=0.004"]
+# a process with one thread that forks a helper drawing the frames, kills it, then asks it for the figures of
+# argv[1]: this process draws the frames and the end figures itself
+KILLED_FRAMES = """
+import os, signal, sys
+from pathlib import Path
+from blockwave.case import Case
+from blockwave.output.figure_helper import FigureHelper
+folder = Path(sys.argv[1])
+case = Case.load(folder / "case.toml")
+helper = FigureHelper.fork(draws_frames=True)
+os.kill(helper._pid, signal.SIGKILL)
+print(len(helper.draw(folder, case, case.grid())))
+"""
+
+
+@pytest.fixture(scope="module")
+def frames_run(tmp_path_factory) -> Path:
+    """``blockwave run`` from the shell with frames, which the helper draws from the field snapshots."""
+    folder = tmp_path_factory.mktemp("frames") / "run"
+    done = _blockwave("run", *RUN, *FRAMES, "--out", str(folder))
+    assert done.returncode == 0, done.stderr
+    return folder
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+def test_the_helper_draws_the_frames_the_run_draws_itself(frames_run, tmp_path):
+    """The frames the helper draws from the snapshots' files are the bytes of those a run draws from its
+    state in its own process (no helper: a run from Python), one a snapshot, six from t = 0 to 0.02 s."""
+    from blockwave.simulation import Simulation
+
+    case = Case.load(frames_run / "case.toml")
+    Simulation(case, out_dir=tmp_path / "own", quiet=True).run()
+    helper_frames = sorted((frames_run / "frames").iterdir())
+    own_frames = sorted((tmp_path / "own" / "frames").iterdir())
+    assert [path.name for path in helper_frames] == [path.name for path in own_frames]
+    assert len(helper_frames) == len(read_pvd(frames_run / "fields.pvd")) == 6
+    for helper_frame, own_frame in zip(helper_frames, own_frames, strict=True):
+        assert helper_frame.read_bytes() == own_frame.read_bytes(), helper_frame.name
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
+def test_frames_a_killed_helper_left_are_drawn_by_the_run(frames_run, tmp_path):
+    """A helper that drew the frames and is gone at the end leaves them to the run: it draws them all
+    from the snapshots, with the end figures, the same bytes."""
+    folder = tmp_path / "run"
+    shutil.copytree(frames_run, folder)
+    shutil.rmtree(folder / "frames")
+    done = subprocess.run(
+        [sys.executable, "-c", KILLED_FRAMES, str(folder)], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "2", done.stderr
+    for frame in sorted((frames_run / "frames").iterdir()):
+        assert (folder / "frames" / frame.name).read_bytes() == frame.read_bytes(), frame.name

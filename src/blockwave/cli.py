@@ -230,14 +230,16 @@ def _guarded(run) -> int:
 @contextmanager
 def _figure_helper(case: Case | None):
     """A forked helper that draws the figures of a run of ``case`` (:mod:`blockwave.output.figure_helper`)
-    where the case draws end figures and no frames (frames load matplotlib in the run itself) and
-    the helper could fork; else None: the run draws its own."""
+    where the case draws end figures or frames, its frames (if any) from its field snapshots (so a
+    case with frames and no fields draws them in the run itself, and gets no helper), and the helper
+    could fork; else None: the run draws its own."""
     helper = None
-    if case is not None and not case.output.frames:
+    if case is not None and (case.output.fields or not case.output.frames):
         from .output.figure_helper import FigureHelper
         from .output.figures import draws_end_figures
 
-        helper = FigureHelper.fork() if draws_end_figures(case) else None
+        if draws_end_figures(case) or case.output.frames:
+            helper = FigureHelper.fork(draws_frames=case.output.frames)
     try:
         yield helper
     finally:

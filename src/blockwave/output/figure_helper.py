@@ -1,8 +1,9 @@
-"""A run's end figures drawn by a process forked as the run starts, so that loading matplotlib overlaps the run.
+"""A run's figures drawn by a process forked as the run starts, so that matplotlib's work overlaps the run.
 
 Importing matplotlib's figure and Agg canvas takes about 0.4 s, as long as the whole time loop
-of a small case, and a run without frames needs it only for its end figures
-(:func:`~blockwave.output.figures.draw_end_figures`). So ``blockwave run``
+of a small case, and drawing a frame tens of milliseconds; the run itself needs neither: its end
+figures (:func:`~blockwave.output.figures.draw_end_figures`) are drawn from its files, and so
+are its frames where it writes field snapshots. So ``blockwave run``
 (:func:`blockwave.cli.command_line`) forks a helper once the case is valid, before the run sets
 up: on the machine's other core the helper imports matplotlib while the run sets up and
 steps, and draws a throwaway figure (so the fonts, the text layout and the PNG writer are loaded
@@ -12,11 +13,16 @@ does) and answers with the paths it drew, and the run waits for the answer. The 
 drawn side by side, each but the last in a process forked from the helper, on the cores the
 waiting run leaves idle. Where the helper
 cannot answer (it failed, it was killed), the run draws the figures itself, so a failure reads
-as it does without the helper. With ``output.movie`` the run also tells the helper of every field
-snapshot it writes, and the helper encodes that snapshot's frame of the movie then
+as it does without the helper. The run tells the helper of every field snapshot it writes. With
+``output.frames`` the helper draws that snapshot's frame then
+(:class:`~blockwave.output.figures.SnapshotFrames`, the pixels the run would draw from its state),
+and the run draws none; a helper gone before the end leaves the run to draw them all from the
+snapshots at its end. A run with frames and without field snapshots draws its frames itself and
+gets no helper. With ``output.movie`` the helper encodes the snapshot's frame of the movie
 (:class:`~blockwave.output.movie.Movie`), while the run goes on: at the end the movie only needs
 closing. A movie whose frames are not the snapshots ``fields.pvd`` lists at the end, in order, is
-encoded afresh.
+encoded afresh. A restarted run's helper draws the frames and encodes the movie of the earlier
+snapshots first.
 
 The fork comes before Numba starts its threads and before the run opens a file, with no
 Python thread but the main one (the other thread of the OS, NumPy's BLAS pool, is stopped and
@@ -39,7 +45,7 @@ import warnings
 from pathlib import Path
 
 from ..case import Case
-from .figures import FIELDS_PVD, MOVIE, EndFigure, draw_end_figures, end_figures
+from .figures import FIELDS_PVD, MOVIE, EndFigure, SnapshotFrames, draw_end_figures, draw_frames, end_figures
 from .movie import Movie
 from .runfolder import case_file
 from .vtk import read_pvd
@@ -52,14 +58,16 @@ class FigureHelper:
     """The forked helper, seen from the run: the recorder's figures
     (:class:`~blockwave.output.figures.FiguresHere` is the other kind)."""
 
-    def __init__(self, pid: int, requests: int, answers: int):
+    def __init__(self, pid: int, requests: int, answers: int, draws_frames: bool):
         self._pid = pid
         self._requests = os.fdopen(requests, "w")
         self._answers = os.fdopen(answers, "r")
+        self.draws_frames = draws_frames  # the run's frames, from its field snapshots: the run draws none
 
     @classmethod
-    def fork(cls) -> FigureHelper | None:
-        """A helper waiting for a run's folder, or None where forking is not safe (module docstring)."""
+    def fork(cls, draws_frames: bool = False) -> FigureHelper | None:
+        """A helper waiting for a run's folder, or None where forking is not safe (module docstring);
+        ``draws_frames``: it also draws the run's frames, from the field snapshots it is told of."""
         if sys.platform != "linux" or threading.active_count() != 1:
             return None
         request_read, request_write = os.pipe()
@@ -76,7 +84,7 @@ class FigureHelper:
             _serve(request_read, answer_write)
         os.close(request_read)
         os.close(answer_write)
-        return cls(pid, request_write, answer_read)
+        return cls(pid, request_write, answer_read, draws_frames)
 
     def snapshot_written(self, run_dir: Path) -> None:
         """Tell the helper that a field snapshot is in ``run_dir`` (it adds it to the movie)."""
@@ -87,7 +95,11 @@ class FigureHelper:
         answer = self._answers.readline() if self._send(DRAW, run_dir) else ""
         self.close()
         drawn = json.loads(answer).get("drawn") if answer else None
-        return [Path(path) for path in drawn] if drawn is not None else draw_end_figures(run_dir, case, grid)
+        if drawn is not None:
+            return [Path(path) for path in drawn]
+        if self.draws_frames:  # the helper may have left some undrawn
+            draw_frames(run_dir, grid)
+        return draw_end_figures(run_dir, case, grid)
 
     def _send(self, request: str, run_dir: Path) -> bool:
         """One request line; False once the helper is gone (its end of the pipe closed)."""
@@ -115,8 +127,8 @@ class FigureHelper:
 
 
 def _serve(requests: int, answers: int) -> None:
-    """The helper's whole life: load matplotlib; encode the movie's frames as the run's snapshots are
-    written; draw the end figures on request (the movie finished); exit."""
+    """The helper's whole life: load matplotlib; draw the frames and encode the movie's frames as the
+    run's snapshots are written; draw the end figures on request (the movie finished); exit."""
     code = 0
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -124,12 +136,15 @@ def _serve(requests: int, answers: int) -> None:
         _warm_up()
 
         with os.fdopen(requests, "r") as incoming, os.fdopen(answers, "w") as outgoing:
-            case = movie = None
+            case = movie = frames = None
             try:
                 for line in incoming:
                     request, _, name = line.rstrip("\n").partition(" ")
                     folder = Path(name)
                     case = case or Case.load(case_file(folder, "plot"))  # one run's folder, whatever the line
+                    if case.output.frames:
+                        frames = frames or SnapshotFrames(case.grid())
+                        frames.draw_new(folder)
                     if case.output.movie:
                         movie = movie or Movie(case.grid(), folder / MOVIE)
                         _encode_new_snapshots(movie, folder)
@@ -140,6 +155,8 @@ def _serve(requests: int, answers: int) -> None:
             finally:  # before the run sees the pipe close: no partial movie of the helper's is left behind
                 if movie is not None:
                     movie.abandon()
+                if frames is not None:
+                    frames.close()
     except BaseException:  # noqa: BLE001 - whatever failed, the run draws the figures itself
         code = 1
     finally:

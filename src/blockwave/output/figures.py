@@ -46,7 +46,10 @@ def draws_end_figures(case: Case) -> bool:
 
 class FiguresHere:
     """A run's figures drawn in its own process: :func:`draw_end_figures` at the end, nothing as it
-    goes (:class:`~blockwave.output.figure_helper.FigureHelper` is the other way)."""
+    goes (:class:`~blockwave.output.figure_helper.FigureHelper` is the other way); the run draws
+    its frames itself."""
+
+    draws_frames = False
 
     def snapshot_written(self, run_dir: Path) -> None:
         """A field snapshot is in ``run_dir``: nothing to do until the end."""
@@ -121,18 +124,44 @@ def body_masses(case: Case) -> np.ndarray:
     return np.array([shape.area * body.density for shape, body in zip(shapes, case.body, strict=True)])
 
 
-def draw_frames(run_dir: Path, grid: Grid) -> list[Path]:
-    """``frames/frame_NNNNN.png`` of every field snapshot, numbered as the run numbers them."""
-    drawn, canvas = [], StateCanvas(grid, arrows=True)
-    try:
-        for index, (t, snapshot) in enumerate(read_pvd(_needed(run_dir / FIELDS_PVD, "the frames"))):
+class SnapshotFrames:
+    """``frames/frame_NNNNN.png`` of the field snapshots ``fields.pvd`` lists, drawn from their files
+    on one kept canvas, each snapshot once, in order: :meth:`draw_new` draws those listed since its
+    last call (all of them at the first)."""
+
+    def __init__(self, grid: Grid):
+        self.grid = grid
+        self.drawn = 0
+        self._canvas = None
+
+    def draw_new(self, run_dir: Path) -> list[Path]:
+        snapshots = read_pvd(_needed(run_dir / FIELDS_PVD, "the frames"))
+        if len(snapshots) > self.drawn:
+            self._canvas = self._canvas or StateCanvas(self.grid, arrows=True)
+        paths = []
+        for index in range(self.drawn, len(snapshots)):
+            t, snapshot = snapshots[index]
             cells = read_cell_data(snapshot)
             solid = cells["solid"] if cells["solid"].any() else None
             path = run_dir / "frames" / f"frame_{index:05d}.png"
-            drawn.append(write_frame_centred(path, grid, cells["water"], *cells["velocity"], t, solid, canvas))
+            path.parent.mkdir(exist_ok=True)
+            velocity = cells["velocity"]
+            paths.append(write_frame_centred(path, self.grid, cells["water"], *velocity, t, solid, self._canvas))
+            self.drawn = index + 1
+        return paths
+
+    def close(self) -> None:
+        if self._canvas is not None:
+            self._canvas.close()
+
+
+def draw_frames(run_dir: Path, grid: Grid) -> list[Path]:
+    """``frames/frame_NNNNN.png`` of every field snapshot, numbered as the run numbers them."""
+    frames = SnapshotFrames(grid)
+    try:
+        return frames.draw_new(run_dir)
     finally:
-        canvas.close()
-    return drawn
+        frames.close()
 
 
 def _needed(path: Path, figure: str) -> Path:

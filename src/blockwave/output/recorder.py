@@ -309,7 +309,7 @@ class Recorder:
                 {"velocity": (uc, vc)},
             )
             self.figures.snapshot_written(self.out_dir)
-        if self.output.frames:
+        if self.output.frames and not self.figures.draws_frames:
             frames = self.out_dir / "frames"
             frames.mkdir(exist_ok=True)
             solid_fraction = solid.fraction if self.ensemble.count + self.ensemble.obstacle_count else None
