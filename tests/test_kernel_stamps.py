@@ -89,3 +89,26 @@ def test_the_package_kernels_are_stamped_so():
     locator = multigrid._pcg._cache._impl.locator
     assert type(locator).__name__.startswith("Stamped")
     assert locator.get_source_stamp() == sources_digest(PACKAGE / "flow" / "multigrid.py")
+
+
+# argv[1] "blockwave-first": import the package, then Numba; "numba-first": the other way round
+ORDER = """
+import sys
+first, second = ("blockwave", "numba") if sys.argv[1] == "blockwave-first" else ("numba", "blockwave")
+__import__(first)
+numba_with_the_package = "numba" in sys.modules
+__import__(second)
+from numba.core import caching
+names = [locator.__name__ for locator in caching.CacheImpl._locator_classes]
+print(numba_with_the_package, names.count("StampedInTreeCacheLocator"), names.index("StampedInTreeCacheLocator"))
+"""
+
+
+@pytest.mark.parametrize("order", ["blockwave-first", "numba-first"])
+def test_the_stamps_are_registered_without_importing_numba_early(order):
+    """Importing the package does not import Numba (0.2 s that the light commands never need); the
+    package's locators join Numba's cache, once and in front, whichever is imported first."""
+    environment = {"PYTHONPATH": str(PACKAGE.parent), "PATH": "/usr/bin:/bin"}
+    done = subprocess.run([sys.executable, "-c", ORDER, order], env=environment, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == [str(order == "numba-first"), "1", "1"]

@@ -7,6 +7,6 @@ fraction by VOF-PLIC (:mod:`.vof`), rigid blocks as penalised fluid with a colli
 published data (:mod:`.validation`). The architecture is in docs/design.md.
 """
 
-from .kernel_stamps import stamp_kernels_by_their_sources
+from .kernel_stamps import stamp_kernels_once_numba_loads
 
-stamp_kernels_by_their_sources()  # before any module of kernels is imported: blockwave.kernel_stamps
+stamp_kernels_once_numba_loads()  # before any module of kernels is decorated: blockwave.kernel_stamps

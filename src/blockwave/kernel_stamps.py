@@ -21,20 +21,71 @@ imported name that is a module of its own too). A kernel sees only its module's 
 package's modules import at their top, unindented; an indented import (in a function, under
 ``if TYPE_CHECKING``) gives a kernel nothing.
 
-The package calls it as it is imported (``blockwave/__init__.py``), before any module of kernels
-is: Numba picks a kernel's locator, and its stamp, when the kernel is decorated.
+Numba picks a kernel's locator, and its stamp, when the kernel is decorated, so the locators must
+be in place before any module of kernels is imported, and registering them needs Numba, whose
+import takes 0.2 s that ``blockwave cases`` or ``blockwave --help`` never need. So the package, as
+it is imported (``blockwave/__init__.py``), calls :func:`stamp_kernels_once_numba_loads`: where
+Numba's cache module is loaded already it registers them at once, else right after that module's
+own code has run, inside the import of Numba that the first module of kernels makes.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.abc
+import importlib.util
 import os
 import re
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
+CACHING = "numba.core.caching"  # the module whose locators the stamps join
 _COMMENT = re.compile(r"#[^\n]*")
+
+
+def stamp_kernels_once_numba_loads() -> None:
+    """:func:`stamp_kernels_by_their_sources` now if ``numba.core.caching`` is loaded, else as soon
+    as it is (module docstring)."""
+    if CACHING in sys.modules:
+        stamp_kernels_by_their_sources()
+    elif not any(isinstance(finder, _AfterImport) for finder in sys.meta_path):
+        sys.meta_path.insert(0, _AfterImport(CACHING, stamp_kernels_by_their_sources))
+
+
+class _AfterImport(importlib.abc.MetaPathFinder):
+    """Finds module ``name`` as the other finders do, once, with a loader that calls ``then()``
+    when the module's code has run."""
+
+    def __init__(self, name: str, then):
+        self.name, self.then = name, then
+
+    def find_spec(self, fullname, path, target=None):
+        if fullname != self.name:
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(fullname)
+        if spec is not None and spec.loader is not None:
+            spec.loader = _ThenLoader(spec.loader, self.then)
+        return spec
+
+
+class _ThenLoader(importlib.abc.Loader):
+    """``loader``, calling ``then()`` after the module's code has run."""
+
+    def __init__(self, loader, then):
+        self.loader, self.then = loader, then
+
+    def create_module(self, spec):
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module):
+        self.loader.exec_module(module)
+        self.then()
+
+    def __getattr__(self, name):  # get_source, get_filename, ...: the module's own loader answers
+        return getattr(self.loader, name)
 
 
 def stamp_kernels_by_their_sources(root: Path = PACKAGE) -> None:
