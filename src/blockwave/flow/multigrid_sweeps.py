@@ -42,9 +42,9 @@ def a_phi(phi, gx, gy, i, j):
 def _relax_row(phi, b, gx, gy, i, start, zero, updated):
     """The Gauss-Seidel update of the cells ``start, start + 2, ...`` of row i; ``zero``: their
     neighbours hold the zero guess, so the update is b / diag. The update is computed for every
-    cell of the row into ``updated`` (a contiguous loop, which the compiler vectorises) and
-    copied to the cells of the colour: twice the arithmetic of a loop over the colour's cells
-    alone, whose stride-2 accesses stay scalar, in two thirds of its time."""
+    cell of the row into ``updated``, a contiguous loop that the compiler vectorises (the colour's
+    cells, every other one, it does not), and copied to the cells of the colour: twice the
+    arithmetic, in less time (docs/measurements.md)."""
     ny = b.shape[1]
     for j in range(ny):
         diagonal = gx[i + 1, j] + gx[i, j] + gy[i, j + 1] + gy[i, j]
