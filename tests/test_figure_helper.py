@@ -60,13 +60,18 @@ def _blockwave(*arguments: str) -> subprocess.CompletedProcess:
     return subprocess.run(command, capture_output=True, text=True, timeout=180)
 
 
+def _shell_run(tmp_path_factory, name: str, *settings: str) -> Path:
+    """The folder of ``blockwave run`` of :data:`RUN` with ``settings``, from the shell."""
+    folder = tmp_path_factory.mktemp(name) / "run"
+    done = _blockwave("run", *RUN, *settings, "--out", str(folder))
+    assert done.returncode == 0, done.stderr
+    return folder
+
+
 @pytest.fixture(scope="module")
 def helper_run(tmp_path_factory) -> Path:
     """``blockwave run`` from the shell, whose end figures the helper draws."""
-    folder = tmp_path_factory.mktemp("helper") / "run"
-    done = _blockwave("run", *RUN, "--out", str(folder))
-    assert done.returncode == 0, done.stderr
-    return folder
+    return _shell_run(tmp_path_factory, "helper")
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
@@ -118,10 +123,7 @@ def test_a_helper_closed_unasked_exits():
 @pytest.fixture(scope="module")
 def movie_run(tmp_path_factory) -> Path:
     """``blockwave run`` from the shell with a movie, which the helper encodes as the snapshots come."""
-    folder = tmp_path_factory.mktemp("movie") / "run"
-    done = _blockwave("run", *RUN, *MOVIE, "--out", str(folder))
-    assert done.returncode == 0, done.stderr
-    return folder
+    return _shell_run(tmp_path_factory, "movie", *MOVIE)
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
@@ -235,10 +237,7 @@ print(len(helper.draw(folder, case, case.grid())))
 @pytest.fixture(scope="module")
 def frames_run(tmp_path_factory) -> Path:
     """``blockwave run`` from the shell with frames, which the helper draws from the field snapshots."""
-    folder = tmp_path_factory.mktemp("frames") / "run"
-    done = _blockwave("run", *RUN, *FRAMES, "--out", str(folder))
-    assert done.returncode == 0, done.stderr
-    return folder
+    return _shell_run(tmp_path_factory, "frames", *FRAMES)
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="the helper forks on Linux alone")
